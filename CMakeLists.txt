@@ -52,14 +52,14 @@ foreach(list_file IN LISTS PNTFUSE_APP_DIRS)
   add_subdirectory("${dir}")
 endforeach()
 
-if(PNTFUSE_BUILD_BENCH AND EXISTS "${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt")
-  add_subdirectory(bench)
-endif()
-
 if(PNTFUSE_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+
+if(PNTFUSE_BUILD_BENCH AND EXISTS "${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt")
+  add_subdirectory(bench)
 endif()
 
 include(cmake/PntfuseInstall.cmake)

@@ -1,5 +1,5 @@
 // pntfuse: command-line host. Dispatches to the registered subcommands and turns exceptions
-// into one "error:" line and the SPEC exit codes (0 ok, 1 runtime failure, 2 bad input).
+// into one "error:" line and the exit codes of docs/cli.md (0 ok, 1 runtime failure, 2 bad input).
 #include "command.hpp"
 
 #include <pntfuse/config.hpp>

@@ -1,4 +1,5 @@
-// trajgen: motion profile (YAML) → SPEC truth CSV. See docs/data.md "Trajectories".
+// trajgen: motion profile (YAML) → truth CSV (docs/scenario.md "Truth CSV").
+// See docs/data.md "Trajectories".
 #include <pntfuse/runtime/motion_profile.hpp>
 
 #include <charconv>

@@ -10,7 +10,7 @@ constexpr double kDegPerHour_rad_s = kDeg_rad / 3600.0;
 constexpr double kDegPerSqrtHour_rad_sqrt_s = kDeg_rad / 60.0;  // √3600 s = 60 √s
 constexpr double kStandardGravity_m_s2 = 9.80665;                // 1 g for µg / mg figures
 constexpr double kFoot_m = 0.3048;
-constexpr double kBiasCorrelationTime_s = 3600.0;  // assumed for both grades (SPEC)
+constexpr double kBiasCorrelationTime_s = 3600.0;  // assumed for both (docs/models/pinson15.md)
 
 ImuErrorModel make(double vrw_m_s_sqrt_s, double arw_rad_sqrt_s, double accel_bias_m_s2,
                    double gyro_bias_rad_s) {

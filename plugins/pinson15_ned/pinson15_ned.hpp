@@ -14,7 +14,7 @@
 // (σ, τ); the INS is expected to decay its estimate b̂ with the same τ between corrections, so
 // that δḃ = −δb/τ + w holds exactly.
 //
-// Configuration (SPEC "Scenario"):
+// Configuration (docs/models/pinson15.md "Configuration"):
 //   imu: hg9900 | hg1700 | {accel_random_walk_sigma (m/s/√s), gyro_random_walk_sigma (rad/√s),
 //        accel_bias_sigma (m/s²), accel_bias_tau (s), gyro_bias_sigma (rad/s), gyro_bias_tau (s)}
 //        each field a scalar or a 3-list (body x, y, z).

@@ -1,5 +1,6 @@
 // The real pntfuse binary (e2e): --version, --help, plugins, validate and run exit codes and
-// messages per SPEC (0 ok, 2 bad input with one `error:` line naming file:line:col and key).
+// messages per docs/cli.md "Exit codes" (0 ok, 2 bad input with one `error:` line naming
+// file:line:col and key).
 #include "../loader/test_util.hpp"
 
 #include <regex>

@@ -10,8 +10,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// The HG9900 preset written out as an `imu:` map (SPEC figures; VRW 20 µg/√Hz, see
-// docs/models/pinson15.md), with the angle random walk optionally switched off.
+// The HG9900 preset written out as an `imu:` map (figures of docs/models/pinson15.md "Presets";
+// VRW 20 µg/√Hz), with the angle random walk optionally switched off.
 std::string hg9900_map(bool with_arw) {
   char text[512];
   std::snprintf(text, sizeof text,

@@ -16,8 +16,9 @@ constexpr double kDegPerRootHour = kPi / 180.0 / 60.0;       // rad/√s
 constexpr double kG0 = 9.80665;
 constexpr double kT_s = 390.0;
 
-// Initial σ of both figure-eight IMU-only configs, IMU figures of the presets (SPEC: public
-// Honeywell data; HG9900 VRW is Groves' 20 µg/√Hz navigation-grade class figure).
+// Initial σ of both figure-eight IMU-only configs, IMU figures of the presets
+// (docs/models/pinson15.md "Presets": public Honeywell data; HG9900 VRW is Groves' 20 µg/√Hz
+// navigation-grade class figure).
 ImuSigmas with_config_initial(ImuSigmas imu) {
   imu.velocity0_mps = 3.0e-4;
   imu.tilt0_rad = 2.0e-4;

@@ -1,5 +1,6 @@
 #pragma once
-// Synthetic pntfuse output directories (SPEC file layout) and image-file checks for the tests.
+// Synthetic pntfuse output directories (file layout of docs/cli.md "Outputs") and image-file
+// checks for the tests.
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -35,7 +36,7 @@ struct FixtureOptions {
   bool error_budget = false;  // error_budget.csv and error_budget/<source>.csv
 };
 
-// Pinson-15 state names in the SPEC order.
+// Pinson-15 state names in the order of docs/models/pinson15.md "States".
 const std::vector<std::string>& pinson15_states();
 
 // 1-sigma of `<label>.<state>` at time t in the fixture (SI units).

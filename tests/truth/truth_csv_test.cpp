@@ -115,7 +115,8 @@ TEST(TruthCsv, ColumnsByNameInAnyOrderExtraColumnsIgnored) {
 }
 
 // The seed's TruthwRPY.csv layout (time, lat, long, alt, vN, vE, vD, R, P, Y) in another
-// column order, through seed_column_mapping(), gives exactly the SPEC-layout trajectory.
+// column order, through seed_column_mapping(), gives exactly the standard-layout trajectory
+// (docs/scenario.md "Truth CSV").
 TEST(TruthCsv, SeedLayoutThroughColumnMappingLoadsIdentically) {
   if (!fs::exists(kFigure8)) GTEST_SKIP() << kFigure8 << " missing";
   std::ifstream in(kFigure8);

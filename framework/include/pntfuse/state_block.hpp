@@ -7,7 +7,8 @@
 
 namespace pntfuse {
 
-// Strapdown IMU error model, per axis (SPEC "IMU model fields").
+// Strapdown IMU error model, per axis (the `imu:` fields of docs/models/pinson15.md
+// "Configuration").
 struct ImuErrorModel {
   Eigen::Vector3d accel_random_walk_sigma = Eigen::Vector3d::Zero();  // m/s/√s (velocity random walk)
   Eigen::Vector3d gyro_random_walk_sigma = Eigen::Vector3d::Zero();   // rad/√s (angle random walk)

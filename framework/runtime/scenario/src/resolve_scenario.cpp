@@ -54,7 +54,7 @@ const std::map<std::string, std::vector<std::string>>& host_keys() {
   static const std::map<std::string, std::vector<std::string>> keys = {
       {"", {"name", "mode", "plugin_paths", "trajectory", "propagation", "fusion", "state_blocks",
             "measurements", "monte_carlo", "output", "error_budget"}},
-      {"trajectory", {"file", "start", "duration", "columns"}},
+      {"trajectory", {"file", "start", "duration", "columns", "smoothing"}},
       {"propagation", {"dt"}},
       {"fusion", {"strategy", "feedback", "options"}},
       {"fusion.feedback", {"enabled", "interval"}},

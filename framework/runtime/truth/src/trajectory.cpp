@@ -73,7 +73,7 @@ ColumnMapping seed_column_mapping() {
 ColumnMapping column_mapping_from_config(const ConfigNode& node) {
   if (!node.is_map())
     throw ConfigError(node.location(), node.key_path(),
-                      "expected a map from SPEC column names to file column names");
+                      "expected a map from truth column names (docs/scenario.md) to file column names");
   const auto& names = truth_column_names();
   ColumnMapping mapping;
   for (const std::string& key : node.keys()) {

@@ -1,4 +1,4 @@
-// Truth CSV reader (SPEC "Truth trajectory (CSV)"): one pass over the file held in memory,
+// Truth CSV reader (format: docs/scenario.md "Truth CSV"): one pass over the file held in memory,
 // cells parsed with std::from_chars.
 #include <pntfuse/runtime/trajectory.hpp>
 

@@ -1,5 +1,6 @@
 #pragma once
-// Writers of the SPEC output files shared by both modes (all atomic: temp name + rename).
+// Writers of the output files (docs/cli.md "Outputs") shared by both modes (all atomic: temp
+// name + rename).
 #include <pntfuse/runtime/covariance_mode.hpp>
 #include <pntfuse/runtime/output.hpp>
 

@@ -1,7 +1,7 @@
 #pragma once
 // Output plumbing for the run modes: files that appear under their final name only when
-// complete (SPEC: "never a half-written output file"), a fast CSV writer for columns of
-// doubles, and a minimal streaming JSON writer.
+// complete (docs/cli.md "Outputs": never a half-written output file), a fast CSV writer for
+// columns of doubles, and a minimal streaming JSON writer.
 #include <Eigen/Core>
 
 #include <filesystem>

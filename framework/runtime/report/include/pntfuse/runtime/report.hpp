@@ -1,8 +1,9 @@
 #pragma once
-// Figures and the HTML report of a run, drawn from the SPEC output files of its output
-// directory (covariance.csv, monte_carlo.csv, runs/run_XXXX.csv, error_budget*, summary.json),
-// and overlays of several runs. Figures are drawn by gnuplot (Debian gnuplot-nox), which is
-// optional: its absence is reported with GnuplotMissing so callers decide (warn or fail).
+// Figures and the HTML report of a run, drawn from the output files of its output directory
+// (docs/cli.md "Outputs": covariance.csv, monte_carlo.csv, runs/run_XXXX.csv, error_budget*,
+// summary.json), and overlays of several runs. Figures are drawn by gnuplot (Debian
+// gnuplot-nox), which is optional: its absence is reported with GnuplotMissing so callers decide
+// (warn or fail).
 #include <pntfuse/logging.hpp>
 
 #include <cstddef>

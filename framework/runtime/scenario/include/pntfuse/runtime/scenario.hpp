@@ -1,5 +1,5 @@
 #pragma once
-// The scenario file (SPEC "Scenario (YAML)") as typed options, and its resolution into
+// The scenario file (docs/scenario.md) as typed options, and its resolution into
 // configured plugin instances. Every option has its default here; all are printed at start (-v).
 #include <pntfuse/config.hpp>
 #include <pntfuse/fusion_strategy.hpp>
@@ -30,7 +30,7 @@ struct TrajectoryOptions {
   std::filesystem::path file;
   std::optional<double> start_s;     // seconds into the file (relative to its first time)
   std::optional<double> duration_s;
-  ColumnMapping columns;             // SPEC name -> file column name
+  ColumnMapping columns;             // truth column name -> file column name
   TruthSmoothing smoothing;          // `trajectory.smoothing` {half_window, degree}
   std::optional<ConfigNode> node;    // the `trajectory` node, for error locations
 };

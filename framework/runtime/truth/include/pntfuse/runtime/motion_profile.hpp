@@ -51,8 +51,8 @@ MotionState motion_state(const MotionProfile& profile, double t_s);
 // Samples at k / rate_hz for k = 0 .. floor(duration · rate_hz).
 std::vector<TrajectorySample> generate_trajectory(const MotionProfile& profile);
 
-// Writes a SPEC truth CSV (lat/lon to 1e-12°, alt 1e-6 m, velocity 1e-8 m/s, angles 1e-9°),
-// atomically (temporary file renamed onto `file`).
+// Writes a truth CSV (docs/scenario.md "Truth CSV"; lat/lon to 1e-12°, alt 1e-6 m, velocity
+// 1e-8 m/s, angles 1e-9°), atomically (temporary file renamed onto `file`).
 void write_truth_csv(const std::filesystem::path& file, const std::vector<TrajectorySample>& samples);
 
 }  // namespace pntfuse::runtime

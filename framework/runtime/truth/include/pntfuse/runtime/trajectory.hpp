@@ -1,5 +1,6 @@
 #pragma once
-// Truth trajectory: the SPEC truth CSV turned into a smooth, continuous-time reference.
+// Truth trajectory: the truth CSV (docs/scenario.md "Truth CSV") turned into a smooth,
+// continuous-time reference.
 // Contract shared by covariance mode (reference at each propagation epoch) and Monte Carlo
 // mode (IMU simulation at the IMU rate). Implementation: framework/runtime/truth/.
 //
@@ -37,11 +38,11 @@
 
 namespace pntfuse::runtime {
 
-// Maps SPEC column names (t, lat_deg, lon_deg, alt_m, vn, ve, vd, roll_deg, pitch_deg, yaw_deg)
+// Maps truth column names (t, lat_deg, lon_deg, alt_m, vn, ve, vd, roll_deg, pitch_deg, yaw_deg)
 // to the names used in a file, e.g. {"t": "time", "lat_deg": "lat", ...} for the seed's layout.
 using ColumnMapping = std::map<std::string, std::string>;
 
-// The SPEC truth column names, in SPEC order.
+// The truth column names, in the order of docs/scenario.md "Truth CSV".
 const std::vector<std::string>& truth_column_names();
 
 // The seed's TruthwRPY.csv layout (time, lat, long, alt, vN, vE, vD, R, P, Y).
@@ -53,7 +54,7 @@ struct TruthSmoothing {
   int degree = 4;       // polynomial degree, 1 <= degree <= 2·half_window
 };
 
-// Reads a `trajectory.columns` map node ({spec_name: file_name, ...}); unknown SPEC names and
+// Reads a `trajectory.columns` map node ({truth_name: file_name, ...}); unknown truth names and
 // non-string values are ConfigErrors at the offending key.
 ColumnMapping column_mapping_from_config(const ConfigNode& columns_node);
 // Reads a `trajectory.smoothing` map node ({half_window: N, degree: D}), validated.

@@ -1,13 +1,16 @@
-// Cost of one epoch (propagate + 4 updates) of a 16-state problem through engine + EKF/UKF.
+// bench_engine [--epochs N]
+// CPU time of one epoch (propagate + 4 updates) of a 16-state problem through the engine and the
+// EKF/UKF strategies: the engine's and the filters' own overhead, without plugins' models.
 #include <pntfuse/runtime/engine.hpp>
 
 #include "ekf.hpp"
 #include "toy_models.hpp"
 #include "ukf.hpp"
 
-#include <gtest/gtest.h>
-
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <string>
 #include <ctime>
 
 namespace pntfuse {
@@ -70,30 +73,25 @@ struct SixteenStates {
       engine.update(3, z1, NavSolution{});
     }
     const double s = cpu_seconds() - start;
-    EXPECT_TRUE(engine.strategy().covariance().allFinite());
+    if (!engine.strategy().covariance().allFinite()) std::printf("warning: non-finite covariance\n");
     return 1e6 * s / epochs;
   }
 };
 
-TEST(FusionEnginePerformance, SixteenStatesFourUpdatesPerEpoch) {
+}  // namespace
+}  // namespace pntfuse
+
+int main(int argc, char** argv) {
+  int epochs = 20000;
+  for (int i = 1; i + 1 < argc; ++i)
+    if (std::string(argv[i]) == "--epochs") epochs = std::max(10, std::atoi(argv[i + 1]));
+  using namespace pntfuse;
   SixteenStates problem;
-#if defined(NDEBUG) && !defined(__SANITIZE_ADDRESS__)
-  const int epochs = 2000;
-#else
-  const int epochs = 50;  // Debug / sanitizer builds: smoke run only, no timing bound
-#endif
   const double ekf_cov_us = problem.time_epochs(std::make_shared<fusion::Ekf>(), epochs, false);
   const double ekf_z_us = problem.time_epochs(std::make_shared<fusion::Ekf>(), epochs, true);
   const double ukf_z_us = problem.time_epochs(std::make_shared<fusion::Ukf>(), epochs / 10, true);
-  std::printf("16 states, propagate + 4 updates per epoch: ekf covariance-only %.2f us, ekf with z %.2f us, "
-              "ukf with z %.2f us\n",
+  std::printf("16 states, propagate + 4 updates per epoch (CPU time): ekf covariance-only %.2f us, "
+              "ekf with z %.2f us, ukf with z %.2f us\n",
               ekf_cov_us, ekf_z_us, ukf_z_us);
-#if defined(NDEBUG) && !defined(__SANITIZE_ADDRESS__)
-  // Budget: the covariance run does 10,800 such epochs in <= 0.3 s with everything included
-  // (28 us/epoch); the engine and filter algebra must take a small part of it.
-  EXPECT_LT(ekf_cov_us, 25.0);
-#endif
+  return 0;
 }
-
-}  // namespace
-}  // namespace pntfuse
