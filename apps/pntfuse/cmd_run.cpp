@@ -4,9 +4,37 @@
 #include <pntfuse/runtime/modes.hpp>
 #include <pntfuse/runtime/scenario.hpp>
 
+#include <atomic>
+#include <csignal>
+
 namespace pntfuse::cli {
 
 namespace {
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_sigint(int) { g_interrupted.store(true); }
+
+// While alive, SIGINT asks the run to stop (Monte Carlo writes the runs completed so far)
+// instead of killing the process; the previous handler is restored afterwards.
+class SigintGuard {
+ public:
+  SigintGuard() {
+    g_interrupted.store(false);
+    struct sigaction action {};
+    action.sa_handler = on_sigint;
+    sigemptyset(&action.sa_mask);
+    installed_ = sigaction(SIGINT, &action, &previous_) == 0;
+  }
+  ~SigintGuard() {
+    if (installed_) sigaction(SIGINT, &previous_, nullptr);
+  }
+  SigintGuard(const SigintGuard&) = delete;
+  SigintGuard& operator=(const SigintGuard&) = delete;
+
+ private:
+  struct sigaction previous_ {};
+  bool installed_ = false;
+};
 
 int run(const std::vector<std::string>& argv) {
   const ParsedArgs args =
@@ -26,6 +54,8 @@ int run(const std::vector<std::string>& argv) {
   options.threads = jobs >= 0 ? jobs : resolved.scenario.monte_carlo.threads;
   options.progress = host.level != LogLevel::error;
   options.logger = &host.logger;
+  options.stop = &g_interrupted;
+  const SigintGuard guard;
   runtime::run_scenario(resolved, options);
   host.logger.debug("outputs written to " + options.output_dir.string());
   return 0;

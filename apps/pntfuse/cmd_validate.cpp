@@ -1,6 +1,7 @@
 // pntfuse validate: parse, resolve plugins and files, check; run nothing.
 #include "command.hpp"
 
+#include <pntfuse/runtime/run_plan.hpp>
 #include <pntfuse/runtime/scenario.hpp>
 #include <pntfuse/runtime/trajectory.hpp>
 
@@ -21,12 +22,10 @@ int validate(const std::vector<std::string>& argv) {
 
   const runtime::Scenario& s = resolved.scenario;
   const runtime::Trajectory truth = runtime::Trajectory::load_csv(s.trajectory.file, s.trajectory.columns, s.trajectory.smoothing);
-  runtime::check_trajectory_span(s, truth.start_time_s(), truth.end_time_s());
-
-  int states = 0;
-  for (const auto& block : resolved.state_blocks) states += block->num_states();
+  // The checks `run` makes before computing anything, and nothing more.
+  const runtime::RunPlan plan = runtime::plan_run(resolved, truth);
   std::printf("ok: %s (%s), %zu blocks, %zu measurements, %d states\n", s.name.c_str(), runtime::to_string(s.mode),
-              resolved.state_blocks.size(), resolved.measurements.size(), states);
+              resolved.state_blocks.size(), resolved.measurements.size(), plan.layout->num_states());
   return 0;
 }
 

@@ -105,7 +105,7 @@ int main(int argc, char** argv) {
     const double cov_s = median(cov_walls);
 
     // IMU simulation and mechanization alone, one run's worth, median of 5.
-    const RunSpan span = run_span(s.scenario, truth);
+    const RunSpan span = plan_run(s, truth).span;
     const IdealImu imu([&](double t) { return truth.at(t); }, span.t_start_s, span.t_end_s,
                        s.scenario.monte_carlo.imu_rate_hz);
     const StateBlock* ins_block = nullptr;

@@ -168,6 +168,39 @@ TEST(Cli, ValidateChecksTheTruthFile) {
       << too_long.err;
 }
 
+// validate and run share one validation pass (docs/cli.md): every scenario error `run` can
+// raise, `validate` raises first, with the same file:line:col and key, and `run` never clamps.
+TEST(Cli, ValidateCatchesEveryScenarioErrorRunWouldRaise) {
+  pntfuse::test::TempDir dir;
+  const std::string mc = (fs::path(PNTFUSE_SOURCE_DIR) / "configs" / "figure8_doppler_lidar_mc.yaml").string();
+  struct Case {
+    std::string overrides;
+    std::string key;     // of the one error line
+    std::string expect;  // part of its message
+  };
+  const std::vector<Case> cases = {
+      {"--set propagation.dt=0.015", "propagation.dt", "multiple of the IMU interval"},
+      {"--set measurements[1].interval=0.125", "measurements[1].interval", "multiple of the IMU interval"},
+      {"--set trajectory.duration=20.005", "trajectory.duration", "run length that is a multiple"},
+      {"--set 'measurements[1].active=[{from: 10.005, to: 20}]'", "measurements[1].active", "IMU grid"},
+      {"--set trajectory.duration=5000", "trajectory.duration", "start + duration"},
+      {"--set trajectory.start=5000", "trajectory.start", "expected a start before the end"},
+      {"--set 'state_blocks=[{plugin: fogm, label: b, sigma: 1, tau: 10}]' --set 'measurements=[]'",
+       "state_blocks", "exactly one inertial"},
+  };
+  for (const Case& c : cases) {
+    for (const char* command : {"validate", "run -o out"}) {
+      const auto r = run_command(kBinary, std::string(command) + " -q " + mc + " " + c.overrides, dir.path());
+      EXPECT_EQ(r.exit_code, 2) << command << " " << c.overrides << "\n" << r.err;
+      const auto lines = r.err_lines_starting("error: " + mc + ":");
+      ASSERT_EQ(lines.size(), 1u) << command << " " << c.overrides << "\n" << r.err;
+      EXPECT_NE(lines[0].find(": " + c.key + ": "), std::string::npos) << lines[0];
+      EXPECT_NE(lines[0].find(c.expect), std::string::npos) << lines[0];
+    }
+    EXPECT_FALSE(fs::exists(dir.path() / "out")) << c.overrides;
+  }
+}
+
 TEST(Cli, RunWritesOutputsAtomically) {
   pntfuse::test::TempDir dir;
   dir.write("truth.csv", pntfuse::test::stationary_truth_csv());

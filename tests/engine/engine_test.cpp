@@ -155,7 +155,7 @@ TEST(FusionEngine, RoutesColumnsOfProcessorTouchingBlocksThreeAndOne) {
 
   const Eigen::Vector2d z(30.0, -20.0);
   const auto update = engine.update(0, Measurement{5.0, z}, NavSolution{});
-  ASSERT_TRUE(update.has_value());
+  ASSERT_NE(update, nullptr);
   EXPECT_EQ(proc->last_x_touched, expected_touched);
 
   // Hand-assembled joint H: joint column j <- processor column.
@@ -194,7 +194,7 @@ TEST(FusionEngine, CovarianceModeUpdateLeavesEstimateUntouched) {
                                               Eigen::MatrixXd::Identity(1, 2), Eigen::MatrixXd::Identity(1, 1));
   FusionEngine engine(f.blocks(), {proc}, std::make_shared<fusion::Ekf>());
   const auto update = engine.update(0, Measurement{0.0, {}}, NavSolution{});
-  ASSERT_TRUE(update.has_value());
+  ASSERT_NE(update, nullptr);
   EXPECT_EQ(update->result.innovation.size(), 0);
   EXPECT_EQ(engine.strategy().estimate(), Eigen::VectorXd::Zero(6));
   EXPECT_NEAR(engine.strategy().covariance()(0, 0), 4.0 * 1.0 / (4.0 + 1.0), 1e-15);

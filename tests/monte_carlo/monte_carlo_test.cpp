@@ -41,7 +41,7 @@ TEST(MonteCarlo, BitIdenticalForAnyThreadCount) {
     options.output_dir = dir;
     options.threads = threads;
     options.progress = false;
-    run_monte_carlo_mode(sc.resolved, truth, options, std::chrono::steady_clock::now());
+    run_monte_carlo_mode(plan_run(sc.resolved, truth), truth, options, std::chrono::steady_clock::now());
     const std::string csv = read_file(dir / "monte_carlo.csv");
     const std::string run1 = read_file(dir / "runs" / "run_0001.csv");
     ASSERT_GT(csv.size(), 1000u);

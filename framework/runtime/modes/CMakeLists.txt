@@ -1,9 +1,14 @@
 # Run modes: covariance analysis (with error budget) and Monte Carlo, and their outputs.
 add_library(pntfuse_runtime_modes STATIC
   src/covariance_mode.cpp
+  src/covariance_outputs.cpp
   src/error_budget.cpp
-  src/monte_carlo_mode.cpp
+  src/monte_carlo_outputs.cpp
+  src/monte_carlo_reduce.cpp
+  src/monte_carlo_run.cpp
+  src/monte_carlo_statistics.cpp
   src/run_outputs.cpp
+  src/run_plan.cpp
   src/run_scenario.cpp
   src/schedule.cpp)
 target_include_directories(pntfuse_runtime_modes

@@ -7,26 +7,6 @@
 namespace pntfuse::runtime {
 namespace {
 
-// Runs one plugin call; any exception becomes PluginCallError("<who>: what"), where `who` is
-// "<label> (<plugin kind>)". PluginCallErrors raised deeper (e.g. by a processor's h_of_x called
-// from inside the strategy) already name their plugin and pass through unchanged.
-template <class F>
-decltype(auto) call_plugin(const std::string& who, F&& f) {
-  try {
-    return f();
-  } catch (const PluginCallError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw PluginCallError(who + ": " + e.what());
-  } catch (...) {
-    throw PluginCallError(who + ": unknown exception");
-  }
-}
-
-std::string who_of(const std::string& label, PluginKind kind) {
-  return label + " (" + to_string(kind) + ")";
-}
-
 std::string shape(const Eigen::MatrixXd& M) {
   return std::to_string(M.rows()) + " x " + std::to_string(M.cols());
 }
@@ -34,10 +14,7 @@ std::string shape(const Eigen::MatrixXd& M) {
 // Symmetric to 1e-9 relative to the largest entry (plugins may build R, Qd with rounding).
 bool is_symmetric(const Eigen::MatrixXd& M) {
   const Eigen::Index n = M.rows();
-  double scale = 0.0;
-  for (Eigen::Index c = 0; c < n; ++c)
-    for (Eigen::Index r = 0; r < n; ++r) scale = std::max(scale, std::abs(M(r, c)));
-  const double tol = 1e-9 * scale;
+  const double tol = 1e-9 * M.cwiseAbs().maxCoeff();
   for (Eigen::Index c = 0; c < n; ++c)
     for (Eigen::Index r = c + 1; r < n; ++r)
       if (std::abs(M(r, c) - M(c, r)) > tol) return false;
@@ -54,170 +31,123 @@ void require_covariance(const std::string& who, const char* what, const Eigen::M
   if (!is_symmetric(M)) throw PluginCallError(who + ": " + what + " is not symmetric");
 }
 
-// A touched block in a processor's column order: where its columns go in the joint state.
-struct Segment {
-  int joint_offset = 0;
-  int size = 0;
-};
-
-void gather(const std::vector<Segment>& segments, const Eigen::VectorXd& joint,
-            Eigen::VectorXd& touched) {
-  int col = 0;
-  for (const Segment& s : segments) {
-    touched.segment(col, s.size) = joint.segment(s.joint_offset, s.size);
-    col += s.size;
-  }
-}
-
-struct BlockSlot {
-  std::string label;
-  std::string who;
-  int offset = 0;
-  int size = 0;
-};
-
-struct ProcessorSlot {
-  std::string label;
-  std::string who;
-  std::string strategy_who;  // "<strategy> (fusion_strategy), update from '<processor>'"
-  std::vector<Segment> segments;
-  int n_touched = 0;
-  bool identity_routing = false;  // touches every block in joint order: H is already joint
-  Eigen::VectorXd x_touched;      // workspace
-};
-
 // Joint nonlinear propagation: each block's own function on its slice, Φ-slice for the others.
 struct JointPropagation {
-  struct Piece {
-    int offset = 0;
-    int size = 0;
-    std::string who;
-    std::function<Eigen::VectorXd(const Eigen::VectorXd&)> propagate;  // empty: use Phi
-    Eigen::MatrixXd Phi;
-  };
-  std::vector<Piece> pieces;
-  int n = 0;
+  const StateLayout* layout = nullptr;
+  const Eigen::MatrixXd* Phi = nullptr;  // joint Φ
+  std::vector<std::function<Eigen::VectorXd(const Eigen::VectorXd&)>> block_propagate;  // empty: Φ
 
   Eigen::VectorXd operator()(const Eigen::VectorXd& x) const {
+    const int n = layout->num_states();
     if (x.size() != n)
       throw std::invalid_argument("joint propagate: state has " + std::to_string(x.size()) +
                                   " entries, expected " + std::to_string(n));
     Eigen::VectorXd out(n);
-    for (const Piece& p : pieces) {
-      if (!p.propagate) {
-        out.segment(p.offset, p.size).noalias() = p.Phi * x.segment(p.offset, p.size);
+    for (std::size_t b = 0; b < layout->blocks().size(); ++b) {
+      const BlockSlice& s = layout->blocks()[b];
+      if (!block_propagate[b]) {
+        out.segment(s.offset, s.size).noalias() =
+            Phi->block(s.offset, s.offset, s.size, s.size) * x.segment(s.offset, s.size);
         continue;
       }
-      const Eigen::VectorXd slice = x.segment(p.offset, p.size);
-      Eigen::VectorXd y = call_plugin(p.who, [&] { return p.propagate(slice); });
-      if (y.size() != p.size)
-        throw PluginCallError(p.who + ": propagate returned " + std::to_string(y.size()) +
-                              " states, expected " + std::to_string(p.size));
-      out.segment(p.offset, p.size) = y;
+      Eigen::VectorXd y = call_plugin(s.who, [&] { return block_propagate[b](x.segment(s.offset, s.size)); });
+      if (y.size() != s.size)
+        throw PluginCallError(s.who + ": propagate returned " + std::to_string(y.size()) +
+                              " states, expected " + std::to_string(s.size));
+      out.segment(s.offset, s.size) = y;
     }
     return out;
+  }
+};
+
+// A processor's nonlinear h over the joint state: gathers its touched states, calls the
+// plugin's h_of_x, checks the size.
+struct JointMeasurementFunction {
+  const StateLayout* layout = nullptr;
+  std::size_t processor = 0;
+  const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>* h_of_x = nullptr;
+  Eigen::Index m = 0;
+
+  Eigen::VectorXd operator()(const Eigen::VectorXd& x) const {
+    const ProcessorSlice& slice = layout->processors()[processor];
+    if (x.size() != layout->num_states())
+      throw std::invalid_argument("h_of_x: state has " + std::to_string(x.size()) + " entries, expected " +
+                                  std::to_string(layout->num_states()));
+    Eigen::VectorXd touched;
+    layout->gather(processor, x, touched);
+    Eigen::VectorXd y = call_plugin(slice.who, [&] { return (*h_of_x)(touched); });
+    if (y.size() != m)
+      throw PluginCallError(slice.who + ": h_of_x returned " + std::to_string(y.size()) + " entries, expected " +
+                            std::to_string(m));
+    return y;
   }
 };
 
 }  // namespace
 
 struct FusionEngine::Impl {
+  std::shared_ptr<const StateLayout> layout;
   std::vector<std::shared_ptr<const StateBlock>> blocks;
   std::vector<std::shared_ptr<const MeasurementProcessor>> processors;
   std::shared_ptr<FusionStrategy> strategy;
   std::string strategy_who;
-  std::vector<BlockSlot> block_slots;
-  std::vector<ProcessorSlot> processor_slots;
-  std::vector<std::string> state_names;
-  int n = 0;
-  DiscreteDynamics joint;        // N x N, allocated once; off-diagonal blocks stay zero
-  std::vector<int> term_block;   // block index of each joint.Qd_terms entry
-  std::vector<std::function<Eigen::VectorXd(const Eigen::VectorXd&)>> block_propagate;  // workspace
+  std::vector<std::string> update_who;  // per processor: "<strategy>, update from '<processor>'"
+  DiscreteDynamics joint;               // N x N, allocated once; off-diagonal blocks stay zero
+  std::vector<int> term_block;          // block index of each joint.Qd_terms entry
+  JointPropagation joint_propagation;
+  // Per-update workspaces, reused: the touched estimate, the plugin's h_of_x, the joint update.
+  Eigen::VectorXd x_touched;
+  std::vector<std::function<Eigen::VectorXd(const Eigen::VectorXd&)>> h_of_x;  // per processor
+  Update update;
 };
 
 FusionEngine::FusionEngine(std::vector<std::shared_ptr<const StateBlock>> blocks,
                            std::vector<std::shared_ptr<const MeasurementProcessor>> processors,
                            std::shared_ptr<FusionStrategy> strategy)
+    : FusionEngine(std::make_shared<const StateLayout>(blocks, processors), blocks, processors,
+                   std::move(strategy)) {}
+
+FusionEngine::FusionEngine(std::shared_ptr<const StateLayout> layout,
+                           std::vector<std::shared_ptr<const StateBlock>> blocks,
+                           std::vector<std::shared_ptr<const MeasurementProcessor>> processors,
+                           std::shared_ptr<FusionStrategy> strategy)
     : impl_(std::make_shared<Impl>()) {
   Impl& I = *impl_;
+  if (!layout || layout->blocks().size() != blocks.size() || layout->processors().size() != processors.size())
+    throw std::invalid_argument("fusion engine: the state layout does not match the plugins");
   if (!strategy) throw std::invalid_argument("fusion engine: no fusion strategy");
   if (strategy->num_states() != 0)
     throw std::invalid_argument("fusion engine: the fusion strategy already holds states");
+  I.layout = std::move(layout);
   I.strategy = std::move(strategy);
-  I.strategy_who = who_of(I.strategy->label().empty() ? "strategy" : I.strategy->label(),
-                          PluginKind::fusion_strategy);
+  I.strategy_who = plugin_who(I.strategy->label().empty() ? "strategy" : I.strategy->label(),
+                              PluginKind::fusion_strategy);
   I.blocks = std::move(blocks);
   I.processors = std::move(processors);
+  const int n = I.layout->num_states();
 
   for (std::size_t b = 0; b < I.blocks.size(); ++b) {
-    const StateBlock* block = I.blocks[b].get();
-    if (!block) throw std::invalid_argument("fusion engine: state block #" + std::to_string(b) + " is null");
-    BlockSlot slot;
-    slot.label = block->label();
-    if (slot.label.empty())
-      throw std::invalid_argument("fusion engine: state block #" + std::to_string(b) + " has no label");
-    for (const BlockSlot& other : I.block_slots)
-      if (other.label == slot.label)
-        throw std::invalid_argument("fusion engine: duplicate state block label '" + slot.label + "'");
-    slot.who = who_of(slot.label, PluginKind::state_block);
-    const std::vector<std::string> names = call_plugin(slot.who, [&] { return block->state_names(); });
-    if (names.empty()) throw PluginCallError(slot.who + ": the block has no states");
-    for (std::size_t i = 0; i < names.size(); ++i)
-      if (std::find(names.begin(), names.begin() + i, names[i]) != names.begin() + i)
-        throw PluginCallError(slot.who + ": duplicate state name '" + names[i] + "'");
-    slot.offset = I.n;
-    slot.size = static_cast<int>(names.size());
-    const Eigen::MatrixXd P0 = call_plugin(slot.who, [&] { return block->initial_covariance(); });
-    require_covariance(slot.who, "initial covariance", P0, slot.size);
+    const BlockSlice& slice = I.layout->blocks()[b];
+    const Eigen::MatrixXd P0 = call_plugin(slice.who, [&] { return I.blocks[b]->initial_covariance(); });
+    require_covariance(slice.who, "initial covariance", P0, slice.size);
     call_plugin(I.strategy_who,
-                [&] { I.strategy->add_block(slot.label, Eigen::VectorXd::Zero(slot.size), P0); });
-    for (const std::string& name : names) I.state_names.push_back(slot.label + "." + name);
-    I.n += slot.size;
-    I.block_slots.push_back(std::move(slot));
+                [&] { I.strategy->add_block(slice.label, Eigen::VectorXd::Zero(slice.size), P0); });
   }
-  I.joint.Phi = Eigen::MatrixXd::Zero(I.n, I.n);
-  I.joint.Qd = Eigen::MatrixXd::Zero(I.n, I.n);
-  I.block_propagate.resize(I.blocks.size());
-
-  for (std::size_t p = 0; p < I.processors.size(); ++p) {
-    const MeasurementProcessor* processor = I.processors[p].get();
-    if (!processor)
-      throw std::invalid_argument("fusion engine: measurement processor #" + std::to_string(p) + " is null");
-    ProcessorSlot slot;
-    slot.label = processor->label().empty() ? "processor #" + std::to_string(p) : processor->label();
-    slot.who = who_of(slot.label, PluginKind::measurement_processor);
-    slot.strategy_who = I.strategy_who + ", update from '" + slot.label + "'";
-    const std::vector<std::string> labels = call_plugin(slot.who, [&] { return processor->block_labels(); });
-    if (labels.empty())
-      throw std::invalid_argument("measurement processor '" + slot.label + "' touches no state block");
-    for (std::size_t i = 0; i < labels.size(); ++i) {
-      if (std::find(labels.begin(), labels.begin() + i, labels[i]) != labels.begin() + i)
-        throw std::invalid_argument("measurement processor '" + slot.label + "' names state block '" +
-                                    labels[i] + "' twice");
-      const auto it = std::find_if(I.block_slots.begin(), I.block_slots.end(),
-                                   [&](const BlockSlot& s) { return s.label == labels[i]; });
-      if (it == I.block_slots.end())
-        throw std::invalid_argument("measurement processor '" + slot.label +
-                                    "' names state block '" + labels[i] + "', which does not exist");
-      slot.segments.push_back(Segment{it->offset, it->size});
-      slot.n_touched += it->size;
-    }
-    int next = 0;
-    slot.identity_routing = true;
-    for (const Segment& s : slot.segments) {
-      slot.identity_routing = slot.identity_routing && s.joint_offset == next;
-      next += s.size;
-    }
-    slot.identity_routing = slot.identity_routing && next == I.n;
-    slot.x_touched = Eigen::VectorXd::Zero(slot.n_touched);
-    I.processor_slots.push_back(std::move(slot));
-  }
+  I.joint.Phi = Eigen::MatrixXd::Zero(n, n);
+  I.joint.Qd = Eigen::MatrixXd::Zero(n, n);
+  I.joint_propagation.layout = I.layout.get();
+  I.joint_propagation.Phi = &I.joint.Phi;
+  I.joint_propagation.block_propagate.resize(I.blocks.size());
+  I.h_of_x.resize(I.processors.size());
+  for (const ProcessorSlice& slice : I.layout->processors())
+    I.update_who.push_back(I.strategy_who + ", update from '" + slice.label + "'");
 }
 
-int FusionEngine::num_states() const { return impl_->n; }
-const std::vector<std::string>& FusionEngine::state_names() const { return impl_->state_names; }
+const StateLayout& FusionEngine::layout() const { return *impl_->layout; }
+int FusionEngine::num_states() const { return impl_->layout->num_states(); }
+const std::vector<std::string>& FusionEngine::state_names() const { return impl_->layout->state_names(); }
 int FusionEngine::block_offset(std::size_t block_index) const {
-  return impl_->block_slots.at(block_index).offset;
+  return impl_->layout->blocks().at(block_index).offset;
 }
 const std::vector<std::shared_ptr<const StateBlock>>& FusionEngine::blocks() const { return impl_->blocks; }
 const std::vector<std::shared_ptr<const MeasurementProcessor>>& FusionEngine::processors() const {
@@ -228,76 +158,69 @@ const FusionStrategy& FusionEngine::strategy() const { return *impl_->strategy; 
 
 std::vector<NoiseTerm> FusionEngine::initial_covariance_terms() const {
   const Impl& I = *impl_;
+  const int n = I.layout->num_states();
   std::vector<NoiseTerm> out;
   for (std::size_t b = 0; b < I.blocks.size(); ++b) {
-    const BlockSlot& slot = I.block_slots[b];
+    const BlockSlice& slice = I.layout->blocks()[b];
     const std::vector<NoiseTerm> terms =
-        call_plugin(slot.who, [&] { return I.blocks[b]->initial_covariance_terms(); });
+        call_plugin(slice.who, [&] { return I.blocks[b]->initial_covariance_terms(); });
     for (const NoiseTerm& term : terms) {
-      require_covariance(slot.who, ("initial covariance term '" + term.source + "'").c_str(), term.Q,
-                         slot.size);
-      NoiseTerm joint{slot.label + "." + term.source, Eigen::MatrixXd::Zero(I.n, I.n)};
-      joint.Q.block(slot.offset, slot.offset, slot.size, slot.size) = term.Q;
+      require_covariance(slice.who, ("initial covariance term '" + term.source + "'").c_str(), term.Q, slice.size);
+      NoiseTerm joint{slice.label + "." + term.source, Eigen::MatrixXd::Zero(n, n)};
+      joint.Q.block(slice.offset, slice.offset, slice.size, slice.size) = term.Q;
       out.push_back(std::move(joint));
     }
   }
   return out;
 }
 
-const DiscreteDynamics& FusionEngine::propagate(const NavSolution& reference, double t_from_s,
-                                                double t_to_s, bool split_noise) {
+const DiscreteDynamics& FusionEngine::propagate(const NavSolution& reference, double t_from_s, double t_to_s,
+                                                bool split_noise) {
   Impl& I = *impl_;
+  const int n = I.layout->num_states();
   bool nonlinear = false;
   std::size_t k = 0;  // next joint Qd term
   for (std::size_t b = 0; b < I.blocks.size(); ++b) {
-    const BlockSlot& slot = I.block_slots[b];
-    DiscreteDynamics d = call_plugin(slot.who, [&] {
+    const BlockSlice& slice = I.layout->blocks()[b];
+    DiscreteDynamics d = call_plugin(slice.who, [&] {
       return I.blocks[b]->generate_dynamics(reference, t_from_s, t_to_s, split_noise);
     });
-    if (d.Phi.rows() != slot.size || d.Phi.cols() != slot.size)
-      throw PluginCallError(slot.who + ": Phi is " + shape(d.Phi) + ", expected " +
-                            std::to_string(slot.size) + " x " + std::to_string(slot.size));
-    if (!d.Phi.allFinite()) throw PluginCallError(slot.who + ": Phi has non-finite entries");
-    require_covariance(slot.who, "Qd", d.Qd, slot.size);
-    I.joint.Phi.block(slot.offset, slot.offset, slot.size, slot.size) = d.Phi;
-    I.joint.Qd.block(slot.offset, slot.offset, slot.size, slot.size) = d.Qd;
+    if (d.Phi.rows() != slice.size || d.Phi.cols() != slice.size)
+      throw PluginCallError(slice.who + ": Phi is " + shape(d.Phi) + ", expected " + std::to_string(slice.size) +
+                            " x " + std::to_string(slice.size));
+    if (!d.Phi.allFinite()) throw PluginCallError(slice.who + ": Phi has non-finite entries");
+    require_covariance(slice.who, "Qd", d.Qd, slice.size);
+    I.joint.Phi.block(slice.offset, slice.offset, slice.size, slice.size) = d.Phi;
+    I.joint.Qd.block(slice.offset, slice.offset, slice.size, slice.size) = d.Qd;
 
     if (split_noise) {
-      Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(slot.size, slot.size);
+      Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(slice.size, slice.size);
       for (const NoiseTerm& term : d.Qd_terms) {
-        require_covariance(slot.who, ("Qd term '" + term.source + "'").c_str(), term.Q, slot.size);
+        require_covariance(slice.who, ("Qd term '" + term.source + "'").c_str(), term.Q, slice.size);
         sum += term.Q;
         if (k == I.joint.Qd_terms.size()) {
-          I.joint.Qd_terms.push_back(NoiseTerm{{}, Eigen::MatrixXd::Zero(I.n, I.n)});
+          I.joint.Qd_terms.push_back(NoiseTerm{{}, Eigen::MatrixXd::Zero(n, n)});
           I.term_block.push_back(static_cast<int>(b));
         } else if (I.term_block[k] != static_cast<int>(b)) {
           I.joint.Qd_terms[k].Q.setZero();
           I.term_block[k] = static_cast<int>(b);
         }
-        I.joint.Qd_terms[k].source = slot.label + "." + term.source;
-        I.joint.Qd_terms[k].Q.block(slot.offset, slot.offset, slot.size, slot.size) = term.Q;
+        const std::string source = slice.label + "." + term.source;
+        if (I.joint.Qd_terms[k].source != source) I.joint.Qd_terms[k].source = source;
+        I.joint.Qd_terms[k].Q.block(slice.offset, slice.offset, slice.size, slice.size) = term.Q;
         ++k;
       }
       const double tol = 1e-6 * d.Qd.cwiseAbs().maxCoeff() + 1e-300;
-      if ((sum - d.Qd).cwiseAbs().maxCoeff() > tol)
-        throw PluginCallError(slot.who + ": Qd_terms do not sum to Qd");
+      if ((sum - d.Qd).cwiseAbs().maxCoeff() > tol) throw PluginCallError(slice.who + ": Qd_terms do not sum to Qd");
     }
     nonlinear = nonlinear || static_cast<bool>(d.propagate);
-    I.block_propagate[b] = std::move(d.propagate);
+    I.joint_propagation.block_propagate[b] = std::move(d.propagate);
   }
   I.joint.Qd_terms.resize(k);
   I.term_block.resize(k);
 
   if (nonlinear) {
-    auto joint = std::make_shared<JointPropagation>();
-    joint->n = I.n;
-    for (std::size_t b = 0; b < I.blocks.size(); ++b) {
-      const BlockSlot& slot = I.block_slots[b];
-      JointPropagation::Piece piece{slot.offset, slot.size, slot.who, std::move(I.block_propagate[b]), {}};
-      if (!piece.propagate) piece.Phi = I.joint.Phi.block(slot.offset, slot.offset, slot.size, slot.size);
-      joint->pieces.push_back(std::move(piece));
-    }
-    I.joint.propagate = [joint](const Eigen::VectorXd& x) { return (*joint)(x); };
+    I.joint.propagate = [jp = &I.joint_propagation](const Eigen::VectorXd& x) { return (*jp)(x); };
   } else {
     I.joint.propagate = nullptr;
   }
@@ -305,24 +228,22 @@ const DiscreteDynamics& FusionEngine::propagate(const NavSolution& reference, do
   return I.joint;
 }
 
-std::optional<FusionEngine::Update> FusionEngine::update(std::size_t processor_index,
-                                                         const Measurement& measurement,
-                                                         const NavSolution& reference) {
+const FusionEngine::Update* FusionEngine::update(std::size_t processor_index, const Measurement& measurement,
+                                                 const NavSolution& reference) {
   Impl& I = *impl_;
-  ProcessorSlot& slot = I.processor_slots.at(processor_index);
+  const ProcessorSlice& slice = I.layout->processors().at(processor_index);
   const MeasurementProcessor& processor = *I.processors[processor_index];
-  gather(slot.segments, I.strategy->estimate(), slot.x_touched);
+  I.layout->gather(processor_index, I.strategy->estimate(), I.x_touched);
   std::optional<MeasurementModel> model = call_plugin(
-      slot.who, [&] { return processor.generate_model(measurement, reference, slot.x_touched); });
-  if (!model) return std::nullopt;
+      slice.who, [&] { return processor.generate_model(measurement, reference, I.x_touched); });
+  if (!model) return nullptr;
 
-  const std::string& who = slot.who;
+  const std::string& who = slice.who;
   const Eigen::Index m = model->H.rows();
   if (m == 0) throw PluginCallError(who + ": H has no rows");
-  if (model->H.cols() != slot.n_touched)
-    throw PluginCallError(who + ": H is " + shape(model->H) + ", expected " + std::to_string(m) +
-                          " x " + std::to_string(slot.n_touched) +
-                          " (the states of the blocks in block_labels())");
+  if (model->H.cols() != slice.n_touched)
+    throw PluginCallError(who + ": H is " + shape(model->H) + ", expected " + std::to_string(m) + " x " +
+                          std::to_string(slice.n_touched) + " (the states of the blocks in block_labels())");
   if (!model->H.allFinite()) throw PluginCallError(who + ": H has non-finite entries");
   require_covariance(who, "R", model->R, m);
   if (model->z.size() != 0 && model->z.size() != m)
@@ -331,49 +252,36 @@ std::optional<FusionEngine::Update> FusionEngine::update(std::size_t processor_i
   if (model->h.size() != 0 && model->h.size() != m)
     throw PluginCallError(who + ": h has " + std::to_string(model->h.size()) + " entries, H has " +
                           std::to_string(m) + " rows");
-  if (model->z.size() != 0 && model->h.size() == 0)
-    throw PluginCallError(who + ": z is given but h is empty");
-  if (!model->z.allFinite() || !model->h.allFinite())
-    throw PluginCallError(who + ": z or h has non-finite entries");
+  if (model->z.size() != 0 && model->h.size() == 0) throw PluginCallError(who + ": z is given but h is empty");
+  if (!model->z.allFinite() || !model->h.allFinite()) throw PluginCallError(who + ": z or h has non-finite entries");
 
-  Update out;
-  MeasurementModel& joint = out.joint_model;
-  joint.z = std::move(model->z);
-  joint.h = std::move(model->h);
-  joint.R = std::move(model->R);
-  if (slot.identity_routing) {
-    joint.H = std::move(model->H);
+  MeasurementModel& joint = I.update.joint_model;
+  joint.z.swap(model->z);
+  joint.h.swap(model->h);
+  joint.R.swap(model->R);
+  if (slice.identity_routing) {
+    joint.H.swap(model->H);
   } else {
-    joint.H = Eigen::MatrixXd::Zero(m, I.n);
+    joint.H.setZero(m, I.layout->num_states());
     int col = 0;
-    for (const Segment& s : slot.segments) {
+    for (const Segment& s : slice.segments) {
       joint.H.middleCols(s.joint_offset, s.size) = model->H.middleCols(col, s.size);
       col += s.size;
     }
   }
   if (model->h_of_x) {
-    joint.h_of_x = [h_of_x = std::move(model->h_of_x), segments = slot.segments, who,
-                    n_touched = slot.n_touched, n = I.n, m](const Eigen::VectorXd& x) {
-      if (x.size() != n)
-        throw std::invalid_argument("h_of_x: state has " + std::to_string(x.size()) +
-                                    " entries, expected " + std::to_string(n));
-      Eigen::VectorXd touched(n_touched);
-      gather(segments, x, touched);
-      Eigen::VectorXd y = call_plugin(who, [&] { return h_of_x(touched); });
-      if (y.size() != m)
-        throw PluginCallError(who + ": h_of_x returned " + std::to_string(y.size()) +
-                              " entries, expected " + std::to_string(m));
-      return y;
-    };
+    I.h_of_x[processor_index] = std::move(model->h_of_x);
+    joint.h_of_x = JointMeasurementFunction{I.layout.get(), processor_index, &I.h_of_x[processor_index], m};
+  } else {
+    joint.h_of_x = nullptr;
   }
-  out.result = call_plugin(slot.strategy_who, [&] { return I.strategy->update(joint); });
-  return out;
+  I.update.result = call_plugin(I.update_who[processor_index], [&] { return I.strategy->update(joint); });
+  return &I.update;
 }
 
 Eigen::VectorXd FusionEngine::touched_estimate(std::size_t processor_index) const {
-  const ProcessorSlot& slot = impl_->processor_slots.at(processor_index);
-  Eigen::VectorXd out(slot.n_touched);
-  gather(slot.segments, impl_->strategy->estimate(), out);
+  Eigen::VectorXd out;
+  impl_->layout->gather(processor_index, impl_->strategy->estimate(), out);
   return out;
 }
 

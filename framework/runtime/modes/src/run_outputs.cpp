@@ -9,7 +9,7 @@ namespace pntfuse::runtime {
 void write_sigma_csv(const std::filesystem::path& file, const std::vector<std::string>& state_names,
                      const std::vector<double>& t_s, const Eigen::MatrixXd& sigma) {
   AtomicFile out(file);
-  std::vector<std::string> header{"t"};
+  std::vector<std::string> header{kTimeColumn};
   header.insert(header.end(), state_names.begin(), state_names.end());
   CsvWriter csv(out.stream(), header);
   for (std::size_t r = 0; r < t_s.size(); ++r)
@@ -33,7 +33,7 @@ void write_error_budget(const std::filesystem::path& dir, const CovarianceResult
   const Eigen::Index epochs = static_cast<Eigen::Index>(result.t_s.size());
   const Eigen::MatrixXd total_variance = result.sigma.array().square().matrix();
   {
-    AtomicFile out(dir / "error_budget.csv");
+    AtomicFile out(dir / kErrorBudgetCsv);
     out.stream() << "source,state,final_variance,final_share,peak_variance,peak_share\n";
     char line[512];
     for (std::size_t s = 0; s < result.budget_sources.size(); ++s) {
@@ -55,7 +55,7 @@ void write_error_budget(const std::filesystem::path& dir, const CovarianceResult
     out.commit();
   }
   for (std::size_t s = 0; s < result.budget_sources.size(); ++s) {
-    write_sigma_csv(dir / "error_budget" / (file_safe(result.budget_sources[s]) + ".csv"),
+    write_sigma_csv(dir / kErrorBudgetDir / (file_safe(result.budget_sources[s]) + ".csv"),
                     result.state_names, result.t_s,
                     result.budget_variance[s].cwiseMax(0.0).cwiseSqrt());
   }
@@ -104,6 +104,18 @@ void write_windows(JsonWriter& json, const std::vector<TimeWindow>& windows) {
 }
 
 }  // namespace
+
+SummaryInputs::SummaryInputs(const ResolvedScenario& s, const std::vector<std::string>& names,
+                             const std::vector<double>& t_s, const Eigen::MatrixXd& sigma,
+                             std::chrono::steady_clock::time_point started)
+    : scenario(&s),
+      state_names(names),
+      final_sigma(sigma.bottomRows(1).transpose()),
+      max_sigma(sigma.colwise().maxCoeff().transpose()),
+      epochs(static_cast<long>(t_s.size())),
+      t_start_s(t_s.front()),
+      t_end_s(t_s.back()),
+      wall_time_s(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()) {}
 
 void write_summary(const std::filesystem::path& file, const SummaryInputs& in) {
   const ResolvedScenario& resolved = *in.scenario;

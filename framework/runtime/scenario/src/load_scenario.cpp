@@ -222,17 +222,18 @@ Scenario load_scenario(const fs::path& file, const std::vector<std::string>& ove
 }
 
 void check_trajectory_span(const Scenario& s, double file_start_s, double file_end_s) {
-  if (!s.trajectory.node) return;
-  const ConfigNode& node = *s.trajectory.node;
+  auto fail = [&](const char* key, const std::string& expected) {
+    if (s.trajectory.node) s.trajectory.node->fail(key, expected);
+    throw ConfigError(s.file.string(), std::string("trajectory.") + key, expected);
+  };
   const double length_s = file_end_s - file_start_s;
   const double start_s = s.trajectory.start_s.value_or(0.0);
   if (start_s >= length_s)
-    node.fail("start", "expected a start before the end of " + s.trajectory.file.string() + " (it spans " +
-                           std::to_string(length_s) + " s)");
+    fail("start", "expected a start before the end of " + s.trajectory.file.string() + " (it spans " +
+                      std::to_string(length_s) + " s)");
   if (s.trajectory.duration_s && start_s + *s.trajectory.duration_s > length_s + 1e-9)
-    node.fail("duration", "start + duration = " + std::to_string(start_s + *s.trajectory.duration_s) +
-                              " s exceeds the " + std::to_string(length_s) + " s of " +
-                              s.trajectory.file.string());
+    fail("duration", "start + duration = " + std::to_string(start_s + *s.trajectory.duration_s) +
+                         " s exceeds the " + std::to_string(length_s) + " s of " + s.trajectory.file.string());
 }
 
 }  // namespace pntfuse::runtime

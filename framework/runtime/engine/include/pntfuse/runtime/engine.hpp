@@ -4,6 +4,8 @@
 // touches, and hands the joint models to the FusionStrategy.
 #include <pntfuse/fusion_strategy.hpp>
 #include <pntfuse/measurement_processor.hpp>
+#include <pntfuse/runtime/plugin_call.hpp>
+#include <pntfuse/runtime/state_layout.hpp>
 #include <pntfuse/state_block.hpp>
 
 #include <memory>
@@ -14,20 +16,21 @@
 
 namespace pntfuse::runtime {
 
-// A plugin call that threw during a run, translated with the plugin's label (exit code 1).
-class PluginCallError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
 class FusionEngine {
  public:
-  // Adds every block to `strategy` with x0 = 0 and P0 = initial_covariance(). Throws
-  // std::invalid_argument when a processor names a block that does not exist.
+  // Adds every block to `strategy` with x0 = 0 and P0 = initial_covariance(). `layout` must
+  // have been computed from the same blocks and processors (the run plan's).
+  FusionEngine(std::shared_ptr<const StateLayout> layout,
+               std::vector<std::shared_ptr<const StateBlock>> blocks,
+               std::vector<std::shared_ptr<const MeasurementProcessor>> processors,
+               std::shared_ptr<FusionStrategy> strategy);
+  // Computes the layout itself; throws std::invalid_argument when a processor names a block
+  // that does not exist.
   FusionEngine(std::vector<std::shared_ptr<const StateBlock>> blocks,
                std::vector<std::shared_ptr<const MeasurementProcessor>> processors,
                std::shared_ptr<FusionStrategy> strategy);
 
+  const StateLayout& layout() const;
   int num_states() const;
   // "<block label>.<state name>", in joint order.
   const std::vector<std::string>& state_names() const;
@@ -50,9 +53,10 @@ class FusionEngine {
     UpdateResult result;
   };
   // Model of processor `processor_index` for `measurement` about `reference`, routed to joint
-  // columns and applied by the strategy. std::nullopt when the processor skipped it.
-  std::optional<Update> update(std::size_t processor_index, const Measurement& measurement,
-                               const NavSolution& reference);
+  // columns and applied by the strategy. nullptr when the processor skipped it; otherwise valid
+  // (an engine-owned workspace) until the next update().
+  const Update* update(std::size_t processor_index, const Measurement& measurement,
+                       const NavSolution& reference);
 
   // The estimate of the states processor `processor_index` touches (block_labels() order).
   Eigen::VectorXd touched_estimate(std::size_t processor_index) const;

@@ -1,26 +1,15 @@
 #pragma once
 // Covariance-analysis mode: the error covariance of the whole run along the truth, no mean.
-#include <pntfuse/runtime/engine.hpp>
+// See docs/covariance-mode.md.
 #include <pntfuse/runtime/modes.hpp>
+#include <pntfuse/runtime/run_plan.hpp>
 #include <pntfuse/runtime/trajectory.hpp>
 
+#include <chrono>
 #include <string>
 #include <vector>
 
 namespace pntfuse::runtime {
-
-// The time span of a run in the truth file's time scale, from trajectory.start / duration.
-struct RunSpan {
-  double file_t0_s = 0.0;  // first sample of the truth file
-  double t_start_s = 0.0;
-  double t_end_s = 0.0;
-};
-RunSpan run_span(const Scenario& scenario, const Trajectory& truth);
-
-struct SensorCounts {
-  long applied = 0;
-  long skipped = 0;  // processor returned no model (e.g. off the map)
-};
 
 // In-memory result of a covariance run (what the outputs are written from).
 struct CovarianceResult {
@@ -35,7 +24,13 @@ struct CovarianceResult {
 };
 
 // Runs the covariance analysis (no I/O). `error_budget` turns the per-source recursion on.
+CovarianceResult run_covariance_analysis(const RunPlan& plan, const Trajectory& truth, bool error_budget);
+// The same after plan_run(scenario, truth).
 CovarianceResult run_covariance_analysis(const ResolvedScenario& scenario, const Trajectory& truth,
                                          bool error_budget);
+
+// covariance.csv, error_budget.csv and error_budget/ (when the result has a budget), summary.json.
+void write_covariance_outputs(const RunPlan& plan, const CovarianceResult& result, const RunOptions& options,
+                              std::chrono::steady_clock::time_point started);
 
 }  // namespace pntfuse::runtime

@@ -3,6 +3,7 @@
 #include <pntfuse/logging.hpp>
 #include <pntfuse/runtime/scenario.hpp>
 
+#include <atomic>
 #include <filesystem>
 
 namespace pntfuse::runtime {
@@ -12,6 +13,9 @@ struct RunOptions {
   int threads = 0;                   // Monte Carlo threads, 0 = all cores
   bool progress = true;              // progress indicator on stderr
   const Logger* logger = nullptr;
+  // When set (e.g. by the host's SIGINT handler), Monte Carlo starts no new runs and writes the
+  // statistics of the runs completed so far.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 // Runs the scenario's mode and writes its outputs atomically into options.output_dir.

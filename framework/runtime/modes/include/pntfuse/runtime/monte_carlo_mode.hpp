@@ -2,8 +2,11 @@
 // Monte Carlo mode: per run, a simulated IMU + strapdown INS from a perturbed initial state,
 // simulated sensors, the scenario's error-state filter (closed or open loop); ensemble
 // statistics of the estimation error over the runs. See docs/monte-carlo.md.
+// Split along plan (run_plan.hpp and monte_carlo_plan), one run (monte_carlo_run.cpp), the
+// ordered parallel reduction (monte_carlo_reduce.cpp), statistics and outputs.
 #include <pntfuse/runtime/covariance_mode.hpp>
 #include <pntfuse/runtime/modes.hpp>
+#include <pntfuse/runtime/run_plan.hpp>
 
 #include <atomic>
 #include <chrono>
@@ -54,17 +57,25 @@ struct MonteCarloResult {
   double cpu_time_s = 0.0;
 };
 
-// Runs the Monte Carlo simulation (no I/O). Results depend only on the scenario (and seed),
-// never on the thread count. Throws ConfigError for a scenario Monte Carlo cannot run (times
-// off the IMU grid, no inertial block) and std::runtime_error / PluginCallError on failures.
+// Runs the Monte Carlo simulation (no I/O) of a Monte Carlo plan. Results depend only on the
+// scenario (and seed), never on the thread count. Throws std::runtime_error / PluginCallError
+// on failures.
+MonteCarloResult run_monte_carlo(const RunPlan& plan, const Trajectory& truth, const MonteCarloSettings& settings);
+// The same after plan_run(scenario, truth), which throws ConfigError for a scenario Monte Carlo
+// cannot run (times off the IMU grid, no inertial block).
 MonteCarloResult run_monte_carlo(const ResolvedScenario& scenario, const Trajectory& truth,
                                  const MonteCarloSettings& settings);
 
-// The mode: run_monte_carlo with SIGINT handling, the covariance analysis of the same scenario,
-// and every output file (monte_carlo.csv, covariance.csv, covariance_analysis.csv, nees.csv,
-// runs/run_XXXX.csv, summary.json).
-void run_monte_carlo_mode(const ResolvedScenario& scenario, const Trajectory& truth,
-                          const RunOptions& options, std::chrono::steady_clock::time_point started);
+// monte_carlo.csv, filter_sigma.csv, covariance.csv (the covariance analysis of the same
+// scenario), nees.csv, summary.json with the consistency statistics against `analysis`.
+// runs/run_XXXX.csv are written during the run (MonteCarloSettings::on_run).
+void write_monte_carlo_outputs(const RunPlan& plan, const CovarianceResult& analysis, const MonteCarloResult& result,
+                               const RunOptions& options, std::chrono::steady_clock::time_point started);
+
+// The mode: the covariance analysis of the same scenario, run_monte_carlo (stopped early by
+// options.stop, e.g. on SIGINT: statistics of the completed runs are written) and the outputs.
+void run_monte_carlo_mode(const RunPlan& plan, const Trajectory& truth, const RunOptions& options,
+                          std::chrono::steady_clock::time_point started);
 
 // Central 95% interval [χ²_0.025(k), χ²_0.975(k)] of a chi-square with k > 0 degrees of
 // freedom, Wilson–Hilferty approximation (relative error < 1e-3 for k >= 10).

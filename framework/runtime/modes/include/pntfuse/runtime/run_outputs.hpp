@@ -1,9 +1,11 @@
 #pragma once
 // Writers of the output files (docs/cli.md "Outputs") shared by both modes (all atomic: temp
 // name + rename).
+#include <pntfuse/runtime/columns.hpp>
 #include <pntfuse/runtime/covariance_mode.hpp>
 #include <pntfuse/runtime/output.hpp>
 
+#include <chrono>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -32,6 +34,12 @@ struct SummaryInputs {
   std::vector<SensorCounts> counts;
   double wall_time_s = 0.0;
   std::function<void(JsonWriter&)> mode_fields;
+
+  // Everything but counts and mode_fields, from the σ table (epochs x N) written as covariance.csv
+  // or filter_sigma.csv; wall time since `started`.
+  SummaryInputs(const ResolvedScenario& scenario, const std::vector<std::string>& state_names,
+                const std::vector<double>& t_s, const Eigen::MatrixXd& sigma,
+                std::chrono::steady_clock::time_point started);
 };
 void write_summary(const std::filesystem::path& file, const SummaryInputs& in);
 

@@ -1,0 +1,45 @@
+#pragma once
+// The plan of a run: everything about a resolved scenario and its truth that both modes need,
+// computed and checked once before any computation. `pntfuse validate` builds it and stops;
+// `pntfuse run` builds it and hands it to the mode. Every scenario error either command can
+// raise is raised here, as a ConfigError with file:line:col and key.
+#include <pntfuse/runtime/schedule.hpp>
+#include <pntfuse/runtime/scenario.hpp>
+#include <pntfuse/runtime/state_layout.hpp>
+#include <pntfuse/runtime/trajectory.hpp>
+
+#include <memory>
+#include <vector>
+
+namespace pntfuse::runtime {
+
+// The time span of a run in the truth file's time scale, from trajectory.start / duration.
+struct RunSpan {
+  double file_t0_s = 0.0;  // first sample of the truth file
+  double t_start_s = 0.0;
+  double t_end_s = 0.0;
+};
+
+// Per measurement processor, over a run.
+struct SensorCounts {
+  long applied = 0;
+  long skipped = 0;  // processor returned no model (e.g. off the map)
+};
+
+struct RunPlan {
+  const ResolvedScenario* scenario = nullptr;
+  RunSpan span;
+  std::vector<std::shared_ptr<const StateBlock>> blocks;               // scenario order
+  std::vector<std::shared_ptr<const MeasurementProcessor>> processors;  // scenario order
+  std::shared_ptr<const StateLayout> layout;
+  std::vector<TimelineEvent> timeline;
+  std::vector<double> epoch_times_s;  // the propagation epochs: one output row each
+  // Monte Carlo mode: the one block modelling the INS errors (index into `blocks`).
+  std::size_t inertial_block = 0;
+};
+
+// Checks the scenario against its truth and its plugins (span, layout, and in Monte Carlo mode
+// the inertial block and the IMU grid) and returns the plan. Throws ConfigError.
+RunPlan plan_run(const ResolvedScenario& scenario, const Trajectory& truth);
+
+}  // namespace pntfuse::runtime

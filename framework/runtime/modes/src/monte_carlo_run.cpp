@@ -1,0 +1,227 @@
+#include "monte_carlo_run.hpp"
+
+#include <pntfuse/runtime/engine.hpp>
+#include <pntfuse/runtime/ins_run.hpp>
+#include <pntfuse/runtime/standard_normal.hpp>
+
+#include "monte_carlo_statistics.hpp"
+#include "timeline_walker.hpp"
+
+#include <chrono>
+#include <ctime>
+
+namespace pntfuse::runtime::monte_carlo {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+double thread_cpu_time_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// One run's stream from (seed, run) only, so results do not depend on thread scheduling.
+Rng run_rng(std::uint64_t seed, long run) {
+  const auto r = static_cast<std::uint64_t>(run);
+  std::seed_seq seq{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
+                    static_cast<std::uint32_t>(r), static_cast<std::uint32_t>(r >> 32)};
+  return Rng(seq);
+}
+
+// Linearizes about the INS solution, simulates the sensors from the truth, closes the loop,
+// scores the estimate at each epoch.
+class MonteCarloDriver {
+ public:
+  MonteCarloDriver(const Plan& plan, long run, FusionEngine& engine, MonteCarloRunTrace& trace)
+      : plan_(plan),
+        run_plan_(*plan.run),
+        engine_(engine),
+        trace_(trace),
+        rng_(run_rng(run_plan_.scenario->scenario.monte_carlo.seed, run)),
+        x_true_(initial_draws()),
+        inertial_(*run_plan_.blocks[run_plan_.inertial_block]->inertial()),
+        ins_slice_(run_plan_.layout->blocks()[run_plan_.inertial_block]),
+        ins_(*plan.imu, inertial_.imu_model(), rng_),
+        run_name_("run " + std::to_string(run) + ": ") {
+    const std::size_t nb = run_plan_.blocks.size();
+    qd_.resize(nb);
+    qd_factor_.resize(nb);
+    // The INS starts with zero bias estimates; the true biases are then minus the drawn bias
+    // errors (δb = b̂ − b), so the truth is consistent with P0.
+    InertialState truth0;
+    truth0.nav = plan.truth_at_event.front();
+    est_ = perturbed_state(inertial_, truth0, x_true_[run_plan_.inertial_block]);
+    ins_.set_true_biases(-est_.accel_bias, -est_.gyro_bias);
+    est_.accel_bias.setZero();
+    est_.gyro_bias.setZero();
+    est_.nav.t_s = run_plan_.span.t_start_s;
+    x_true_[run_plan_.inertial_block].setZero();  // the truth has no INS error (what simulate() sees)
+    last_feedback_s_ = run_plan_.span.t_start_s;
+    const auto n = static_cast<Eigen::Index>(run_plan_.layout->num_states());
+    const auto epochs = static_cast<Eigen::Index>(run_plan_.epoch_times_s.size());
+    trace_.error.resize(epochs, n);
+    trace_.variance.resize(epochs, n);
+    trace_.nees.resize(epochs);
+    trace_.nees_dof.resize(epochs);
+    error_.resize(n);
+  }
+
+  bool split_noise() const { return false; }
+  const std::string& run_name() const { return run_name_; }
+  double ins_time_s() const { return ins_time_s_; }
+
+  const NavSolution& propagation_reference(std::size_t e, double, double) {
+    // Linearized about the INS at the mid-interval IMU epoch (the covariance mode's rule).
+    if (plan_.mid_s[e] > est_.nav.t_s) advance(plan_.mid_s[e]);
+    return est_.nav;
+  }
+  void propagated(std::size_t e, const DiscreteDynamics& joint) {
+    for (std::size_t b = 0; b < run_plan_.blocks.size(); ++b) {
+      if (b == run_plan_.inertial_block) continue;
+      const BlockSlice& s = run_plan_.layout->blocks()[b];
+      const auto Qd = joint.Qd.block(s.offset, s.offset, s.size, s.size);
+      if (qd_[b].size() == 0 || qd_[b] != Qd) {  // time-invariant blocks factor once
+        qd_[b] = Qd;
+        qd_factor_[b] = covariance_factor(qd_[b], s.label + ": Qd");
+      }
+      x_true_[b] = joint.Phi.block(s.offset, s.offset, s.size, s.size) * x_true_[b] + draw(qd_factor_[b]);
+    }
+    advance(run_plan_.timeline[e].t_s);
+  }
+  const NavSolution& update_reference(std::size_t) { return est_.nav; }
+  const Measurement* measurement(std::size_t e, std::size_t i) {
+    const ProcessorSlice& slice = run_plan_.layout->processors()[i];
+    touched_.resize(slice.n_touched);
+    int m = 0;
+    for (std::size_t b : slice.blocks) {
+      touched_.segment(m, x_true_[b].size()) = x_true_[b];
+      m += static_cast<int>(x_true_[b].size());
+    }
+    measurement_ = call_plugin(slice.who, [&] {
+      return run_plan_.processors[i]->simulate(plan_.truth_at_event[e], touched_, rng_);
+    });
+    if (!measurement_) return nullptr;
+    measurement_->t_s = run_plan_.timeline[e].t_s;
+    return &*measurement_;
+  }
+  void updated(std::size_t, const FusionEngine::Update&) {}
+  void updates_done(std::size_t e, bool any_applied) {
+    const FusionOptions& fusion = run_plan_.scenario->scenario.fusion;
+    const double t_s = run_plan_.timeline[e].t_s;
+    if (!fusion.feedback.enabled || !any_applied ||
+        (fusion.feedback.interval_s > 0.0 && t_s - last_feedback_s_ < fusion.feedback.interval_s - 1e-9))
+      return;
+    FusionStrategy& filter = engine_.strategy();
+    x_feedback_ = filter.estimate();
+    call_plugin(ins_slice_.who,
+                [&] { inertial_.correct(est_, x_feedback_.segment(ins_slice_.offset, ins_slice_.size)); });
+    x_feedback_.segment(ins_slice_.offset, ins_slice_.size).setZero();
+    filter.set_estimate(x_feedback_);
+    last_feedback_s_ = t_s;
+  }
+  void epoch(Eigen::Index row, std::size_t e) {
+    const FusionStrategy& filter = engine_.strategy();
+    const Eigen::VectorXd& x_hat = filter.estimate();
+    const Eigen::MatrixXd& P = filter.covariance();
+    InertialState indicated = est_;
+    call_plugin(ins_slice_.who, [&] {
+      inertial_.correct(indicated, x_hat.segment(ins_slice_.offset, ins_slice_.size));
+      error_.segment(ins_slice_.offset, ins_slice_.size) =
+          inertial_.error_state(indicated, ins_.truth_state(plan_.truth_at_event[e]));
+    });
+    for (std::size_t b = 0; b < run_plan_.blocks.size(); ++b) {
+      if (b == run_plan_.inertial_block) continue;
+      const BlockSlice& s = run_plan_.layout->blocks()[b];
+      error_.segment(s.offset, s.size) = x_hat.segment(s.offset, s.size) - x_true_[b];
+    }
+    variance_ = P.diagonal();
+    trace_.error.row(row) = error_.transpose();
+    trace_.variance.row(row) = variance_.cwiseMax(0.0).transpose();
+    const auto [nees, dof] = normalized_error_squared(P, variance_, error_);
+    trace_.nees(row) = nees;
+    trace_.nees_dof(row) = dof;
+  }
+
+ private:
+  // Initial errors, block order; random-process blocks: their true state.
+  std::vector<Eigen::VectorXd> initial_draws() {
+    std::vector<Eigen::VectorXd> x;
+    for (const Eigen::MatrixXd& factor : plan_.P0_factor) x.push_back(draw(factor));
+    return x;
+  }
+  Eigen::VectorXd draw(const Eigen::MatrixXd& factor) {
+    z_.resize(factor.cols());
+    for (Eigen::Index i = 0; i < z_.size(); ++i) z_(i) = normal_(rng_);
+    return factor * z_;
+  }
+  void advance(double t1_s) {
+    const Clock::time_point t0 = Clock::now();
+    est_ = ins_.advance(est_, t1_s);
+    ins_time_s_ += seconds_since(t0);
+  }
+
+  const Plan& plan_;
+  const RunPlan& run_plan_;
+  FusionEngine& engine_;
+  MonteCarloRunTrace& trace_;
+  Rng rng_;
+  const StandardNormal normal_{};
+  Eigen::VectorXd z_;  // unit normals of draw()
+  std::vector<Eigen::VectorXd> x_true_;  // drawn before the IMU simulator draws its biases
+  const InertialErrorModel& inertial_;
+  const BlockSlice& ins_slice_;
+  InsRun ins_;
+  InertialState est_;
+  std::string run_name_;
+  std::vector<Eigen::MatrixXd> qd_, qd_factor_;  // per random-process block: last Qd and its factor
+  double last_feedback_s_ = 0.0;
+  double ins_time_s_ = 0.0;
+  std::optional<Measurement> measurement_;
+  // Workspaces.
+  Eigen::VectorXd touched_, x_feedback_, error_, variance_;
+};
+
+}  // namespace
+
+Plan make_plan(const RunPlan& run, const Trajectory& truth) {
+  Plan plan;
+  plan.run = &run;
+  plan.imu = std::make_unique<IdealImu>([&truth](double t) { return truth.at(t); }, run.span.t_start_s,
+                                        run.span.t_end_s, run.scenario->scenario.monte_carlo.imu_rate_hz);
+  double t = run.span.t_start_s;
+  for (const TimelineEvent& e : run.timeline) {
+    plan.truth_at_event.push_back(truth.at(e.t_s));
+    // Mid-interval IMU epoch (rounded down), as the covariance mode linearizes at mid-interval.
+    // Every event is on the grid (plan_run checked it).
+    const std::size_t k0 = plan.imu->epoch_index(t), k1 = plan.imu->epoch_index(e.t_s);
+    plan.mid_s.push_back(plan.imu->epoch_time_s(k0 + (k1 - std::min(k1, k0)) / 2));
+    t = e.t_s;
+  }
+  for (std::size_t b = 0; b < run.blocks.size(); ++b) {
+    const BlockSlice& s = run.layout->blocks()[b];
+    const Eigen::MatrixXd P0 = call_plugin(s.who, [&] { return run.blocks[b]->initial_covariance(); });
+    plan.P0_factor.push_back(covariance_factor(P0, s.label + ": initial covariance"));
+  }
+  return plan;
+}
+
+MonteCarloRunTrace simulate_run(const Plan& plan, long run) {
+  const Clock::time_point run_started = Clock::now();
+  const double cpu_started_s = thread_cpu_time_s();
+  const RunPlan& rp = *plan.run;
+  MonteCarloRunTrace trace;
+  trace.run = run;
+  FusionEngine engine(rp.layout, rp.blocks, rp.processors, rp.scenario->make_strategy());
+  MonteCarloDriver driver(plan, run, engine, trace);
+  trace.counts = walk_timeline(rp, engine, driver);
+  trace.ins_time_s = driver.ins_time_s();
+  trace.filter_time_s = seconds_since(run_started) - trace.ins_time_s;
+  trace.cpu_time_s = thread_cpu_time_s() - cpu_started_s;
+  return trace;
+}
+
+}  // namespace pntfuse::runtime::monte_carlo

@@ -1,0 +1,26 @@
+#pragma once
+// One Monte Carlo run, and the read-only data all runs share.
+#include <pntfuse/runtime/imu_simulation.hpp>
+#include <pntfuse/runtime/monte_carlo_mode.hpp>
+
+#include <memory>
+#include <vector>
+
+namespace pntfuse::runtime::monte_carlo {
+
+// The Monte Carlo part of the plan: the ideal IMU along the truth, the truth at each event,
+// the linearization epochs, the initial-covariance factors. Shared, immutable, by the runs.
+struct Plan {
+  const RunPlan* run = nullptr;
+  std::unique_ptr<IdealImu> imu;
+  std::vector<NavSolution> truth_at_event;  // per timeline event
+  std::vector<double> mid_s;                // per event: IMU epoch at mid-interval (linearization)
+  std::vector<Eigen::MatrixXd> P0_factor;   // per block
+};
+
+Plan make_plan(const RunPlan& plan, const Trajectory& truth);
+
+// Run `run` (its random stream depends only on the seed and `run`).
+MonteCarloRunTrace simulate_run(const Plan& plan, long run);
+
+}  // namespace pntfuse::runtime::monte_carlo

@@ -1,0 +1,37 @@
+#pragma once
+// The statistics of Monte Carlo mode: drawing from a covariance, the NEES of one run at one
+// epoch, and the ensemble sums over runs (fed in run order, so results never depend on threads).
+#include <pntfuse/runtime/monte_carlo_mode.hpp>
+
+#include <string>
+#include <utility>
+
+namespace pntfuse::runtime::monte_carlo {
+
+// F with F Fᵀ = P for a symmetric positive semi-definite P (singular allowed, e.g. zero σ);
+// throws std::runtime_error("<what> is not positive semi-definite") otherwise.
+Eigen::MatrixXd covariance_factor(const Eigen::MatrixXd& P, const std::string& what);
+
+// x̃ᵀ P⁺ x̃ on the range of P and its dimension (the NEES and its chi-square dof), on the
+// correlation matrix of the states with nonzero variance (scale-free).
+std::pair<double, int> normalized_error_squared(const Eigen::MatrixXd& P, const Eigen::VectorXd& variance,
+                                                const Eigen::VectorXd& error);
+
+// Ensemble sums (Welford) over runs added in run order.
+class Accumulator {
+ public:
+  void add(const MonteCarloRunTrace& run);
+  long count() const { return count_; }
+  // Fills the statistics of `result` (mean, std, sigma, NEES, counts, times).
+  void finish(MonteCarloResult& result) const;
+
+ private:
+  long count_ = 0;
+  Eigen::MatrixXd mean_, m2_, variance_sum_;
+  Eigen::VectorXd nees_sum_;
+  Eigen::VectorXi nees_dof_;
+  std::vector<SensorCounts> counts_;
+  double ins_time_s_ = 0.0, filter_time_s_ = 0.0, cpu_time_s_ = 0.0;
+};
+
+}  // namespace pntfuse::runtime::monte_carlo

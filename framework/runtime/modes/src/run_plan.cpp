@@ -1,0 +1,96 @@
+#include <pntfuse/runtime/run_plan.hpp>
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace pntfuse::runtime {
+
+namespace {
+
+std::string number(double v) {
+  std::ostringstream out;
+  out.precision(12);
+  out << v;
+  return out.str();
+}
+
+[[noreturn]] void fail_at(const Scenario& s, const char* section, const std::string& key,
+                          const std::string& expected) {
+  if (s.document && s.document->has(section)) s.document->child(section).fail(key, expected);
+  throw ConfigError(s.file.string(), std::string(section) + "." + key, expected);
+}
+
+// True when t_s is within 1e-6 IMU intervals of t0_s + k/rate for an integer k >= 0.
+bool on_grid(double t_s, double t0_s, double rate_hz) {
+  const double k = (t_s - t0_s) * rate_hz;
+  return k > -1e-6 && std::abs(k - std::round(k)) <= 1e-6;
+}
+
+// Monte Carlo advances the INS only to IMU epochs: every time the timeline holds must be on
+// the IMU grid. The errors name the key that sets the offending time.
+void check_imu_grid(const Scenario& s, const RunSpan& span) {
+  const double rate = s.monte_carlo.imu_rate_hz;
+  const std::string grid = "a multiple of the IMU interval 1/monte_carlo.imu_rate = " + number(1.0 / rate) + " s";
+  if (!on_grid(s.propagation_dt_s, 0.0, rate) || s.propagation_dt_s * rate < 0.5)
+    fail_at(s, "propagation", "dt", "expected " + grid + " (monte_carlo mode), got " + number(s.propagation_dt_s));
+  if (!on_grid(span.t_end_s, span.t_start_s, rate))
+    fail_at(s, "trajectory", "duration",
+            "expected a run length that is " + grid + " (monte_carlo mode), got " +
+                number(span.t_end_s - span.t_start_s) + " s (from trajectory.start/duration and the truth file's end)");
+  for (const MeasurementEntry& m : s.measurements) {
+    if (!on_grid(m.interval_s, 0.0, rate) || m.interval_s * rate < 0.5)
+      m.node.fail("interval", "expected " + grid + " (monte_carlo mode), got " + number(m.interval_s));
+    for (const TimeWindow& w : m.active) {
+      const double from_s = span.file_t0_s + w.from_s;
+      if (from_s >= span.t_start_s && from_s <= span.t_end_s && !on_grid(from_s, span.t_start_s, rate))
+        m.node.fail("active", "expected window starts (from) on the IMU grid, i.e. trajectory.start + " + grid +
+                                  " (monte_carlo mode), got from = " + number(w.from_s));
+    }
+  }
+}
+
+std::size_t the_inertial_block(const Scenario& s, const std::vector<std::shared_ptr<const StateBlock>>& blocks) {
+  std::vector<std::size_t> inertial;
+  for (std::size_t b = 0; b < blocks.size(); ++b)
+    if (blocks[b]->inertial()) inertial.push_back(b);
+  if (inertial.size() != 1) {
+    const std::string expected = "expected exactly one inertial (INS error) state block in monte_carlo mode, e.g. "
+                                 "pinson15_ned; found " + std::to_string(inertial.size());
+    if (s.document) s.document->fail("state_blocks", expected);
+    throw ConfigError(s.file.string(), "state_blocks", expected);
+  }
+  return inertial.front();
+}
+
+}  // namespace
+
+RunPlan plan_run(const ResolvedScenario& scenario, const Trajectory& truth) {
+  const Scenario& s = scenario.scenario;
+  RunPlan plan;
+  plan.scenario = &scenario;
+  check_trajectory_span(s, truth.start_time_s(), truth.end_time_s());
+  plan.span.file_t0_s = truth.start_time_s();
+  plan.span.t_start_s = plan.span.file_t0_s + s.trajectory.start_s.value_or(0.0);
+  plan.span.t_end_s = s.trajectory.duration_s
+                          ? std::min(truth.end_time_s(), plan.span.t_start_s + *s.trajectory.duration_s)
+                          : truth.end_time_s();
+
+  plan.blocks.assign(scenario.state_blocks.begin(), scenario.state_blocks.end());
+  plan.processors.assign(scenario.measurements.begin(), scenario.measurements.end());
+  try {
+    plan.layout = std::make_shared<const StateLayout>(plan.blocks, plan.processors);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(s.file.string(), "state_blocks", e.what());
+  }
+  if (s.mode == Mode::monte_carlo) {
+    plan.inertial_block = the_inertial_block(s, plan.blocks);
+    check_imu_grid(s, plan.span);
+  }
+  plan.timeline = build_timeline(s, plan.span.file_t0_s, plan.span.t_start_s, plan.span.t_end_s);
+  for (const TimelineEvent& e : plan.timeline)
+    if (e.epoch) plan.epoch_times_s.push_back(e.t_s);
+  return plan;
+}
+
+}  // namespace pntfuse::runtime
