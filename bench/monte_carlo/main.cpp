@@ -17,6 +17,7 @@
 #include <ctime>
 #include <fstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 using namespace pntfuse;
@@ -90,9 +91,10 @@ int main(int argc, char** argv) {
     PluginLoader loader(null_logger());
     const ResolvedScenario s = resolve_scenario(
         load_scenario(file, {"monte_carlo.runs=" + std::to_string(runs), "mode=monte_carlo"}), loader, null_logger());
-    const Trajectory truth = Trajectory::load_csv(s.scenario.trajectory.file, s.scenario.trajectory.columns);
-    std::printf("scenario %s: %ld runs, imu %g Hz, load average at start %s\n", file.c_str(), runs,
-                s.scenario.monte_carlo.imu_rate_hz, load_average().c_str());
+    const Trajectory truth = Trajectory::load_csv(s.scenario.trajectory.file, s.scenario.trajectory.columns,
+                                                 s.scenario.trajectory.smoothing);
+    std::printf("scenario %s: %ld runs, imu %g Hz, %u cores, load average at start %s\n", file.c_str(), runs,
+                s.scenario.monte_carlo.imu_rate_hz, std::thread::hardware_concurrency(), load_average().c_str());
 
     // Covariance analysis of the same scenario.
     std::vector<double> cov_walls;
@@ -144,6 +146,14 @@ int main(int argc, char** argv) {
                 one.wall_s / many.wall_s, one.cpu_s / one.wall_s, many.cpu_s / many.wall_s);
     std::printf("  per run, CPU: %.2f ms total = IMU simulation %.2f ms + mechanization %.2f ms + filter and "
                 "the rest %.2f ms\n", 1e3 * cpu_per_run, 1e3 * sim_s, 1e3 * mech_s, 1e3 * (cpu_per_run - sim_s - mech_s));
+    // Strapdown floor: what a run cannot avoid per IMU step, one simulated sample and one
+    // mechanization step (fixed-size 3-vector / 3x3 arithmetic), timed alone above.
+    const double steps = static_cast<double>(imu.num_intervals());
+    const double floor_ns = 1e9 * (sim_s + mech_s) / steps;
+    const double step_ns = 1e9 * cpu_per_run / steps;
+    std::printf("  per IMU step per core: %.0f ns (everything: IMU, INS, filter at %g Hz updates); strapdown floor "
+                "(one IMU sample + one mechanization step) %.0f ns; ratio %.2f\n",
+                step_ns, 1.0 / s.scenario.propagation_dt_s, floor_ns, step_ns / floor_ns);
     std::printf("  per run, wall in the workers (1 thread): INS %.2f ms, filter %.2f ms\n",
                 1e3 * one.result.ins_time_s / n, 1e3 * one.result.filter_time_s / n);
     std::printf("  covariance analysis: %.4f s wall; one Monte Carlo run (CPU) / covariance run = %.1f; "

@@ -24,7 +24,7 @@ struct LoadedScenario {
   runtime::ResolvedScenario resolved;
   runtime::Trajectory truth() const {
     const runtime::Scenario& s = resolved.scenario;
-    return runtime::Trajectory::load_csv(s.trajectory.file, s.trajectory.columns);
+    return runtime::Trajectory::load_csv(s.trajectory.file, s.trajectory.columns, s.trajectory.smoothing);
   }
 };
 
