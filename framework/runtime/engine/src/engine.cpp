@@ -21,14 +21,23 @@ bool is_symmetric(const Eigen::MatrixXd& M) {
   return true;
 }
 
-// Throws PluginCallError unless M is a finite, symmetric n x n matrix.
-void require_covariance(const std::string& who, const char* what, const Eigen::MatrixXd& M,
-                        Eigen::Index n) {
+// Throws PluginCallError unless M is a finite, symmetric n x n matrix. `what` names M, with
+// " '<term>'" appended when `term` is given (built only on failure: this runs every epoch).
+void require_covariance(const std::string& who, const char* what, const Eigen::MatrixXd& M, Eigen::Index n,
+                        const std::string* term = nullptr) {
+  auto fail = [&](const std::string& problem) {
+    throw PluginCallError(who + ": " + what + (term ? " '" + *term + "'" : std::string()) + problem);
+  };
   if (M.rows() != n || M.cols() != n)
-    throw PluginCallError(who + ": " + what + " is " + shape(M) + ", expected " +
-                          std::to_string(n) + " x " + std::to_string(n));
-  if (!M.allFinite()) throw PluginCallError(who + ": " + what + " has non-finite entries");
-  if (!is_symmetric(M)) throw PluginCallError(who + ": " + what + " is not symmetric");
+    fail(" is " + shape(M) + ", expected " + std::to_string(n) + " x " + std::to_string(n));
+  if (!M.allFinite()) fail(" has non-finite entries");
+  if (!is_symmetric(M)) fail(" is not symmetric");
+}
+
+// source == "<label>.<name>", without building the string (checked every epoch).
+bool is_qualified(const std::string& source, const std::string& label, const std::string& name) {
+  return source.size() == label.size() + 1 + name.size() && source.compare(0, label.size(), label) == 0 &&
+         source[label.size()] == '.' && source.compare(label.size() + 1, name.size(), name) == 0;
 }
 
 // Joint nonlinear propagation: each block's own function on its slice, Φ-slice for the others.
@@ -94,6 +103,7 @@ struct FusionEngine::Impl {
   std::vector<std::string> update_who;  // per processor: "<strategy>, update from '<processor>'"
   DiscreteDynamics joint;               // N x N, allocated once; off-diagonal blocks stay zero
   std::vector<int> term_block;          // block index of each joint.Qd_terms entry
+  Eigen::MatrixXd term_sum;             // workspace: Σ of a block's Qd terms
   JointPropagation joint_propagation;
   // Per-update workspaces, reused: the touched estimate, the plugin's h_of_x, the joint update.
   Eigen::VectorXd x_touched;
@@ -165,7 +175,7 @@ std::vector<NoiseTerm> FusionEngine::initial_covariance_terms() const {
     const std::vector<NoiseTerm> terms =
         call_plugin(slice.who, [&] { return I.blocks[b]->initial_covariance_terms(); });
     for (const NoiseTerm& term : terms) {
-      require_covariance(slice.who, ("initial covariance term '" + term.source + "'").c_str(), term.Q, slice.size);
+      require_covariance(slice.who, "initial covariance term", term.Q, slice.size, &term.source);
       NoiseTerm joint{slice.label + "." + term.source, Eigen::MatrixXd::Zero(n, n)};
       joint.Q.block(slice.offset, slice.offset, slice.size, slice.size) = term.Q;
       out.push_back(std::move(joint));
@@ -194,9 +204,10 @@ const DiscreteDynamics& FusionEngine::propagate(const NavSolution& reference, do
     I.joint.Qd.block(slice.offset, slice.offset, slice.size, slice.size) = d.Qd;
 
     if (split_noise) {
-      Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(slice.size, slice.size);
+      Eigen::MatrixXd& sum = I.term_sum;
+      sum.setZero(slice.size, slice.size);
       for (const NoiseTerm& term : d.Qd_terms) {
-        require_covariance(slice.who, ("Qd term '" + term.source + "'").c_str(), term.Q, slice.size);
+        require_covariance(slice.who, "Qd term", term.Q, slice.size, &term.source);
         sum += term.Q;
         if (k == I.joint.Qd_terms.size()) {
           I.joint.Qd_terms.push_back(NoiseTerm{{}, Eigen::MatrixXd::Zero(n, n)});
@@ -205,8 +216,8 @@ const DiscreteDynamics& FusionEngine::propagate(const NavSolution& reference, do
           I.joint.Qd_terms[k].Q.setZero();
           I.term_block[k] = static_cast<int>(b);
         }
-        const std::string source = slice.label + "." + term.source;
-        if (I.joint.Qd_terms[k].source != source) I.joint.Qd_terms[k].source = source;
+        std::string& source = I.joint.Qd_terms[k].source;
+        if (!is_qualified(source, slice.label, term.source)) source = slice.label + "." + term.source;
         I.joint.Qd_terms[k].Q.block(slice.offset, slice.offset, slice.size, slice.size) = term.Q;
         ++k;
       }

@@ -150,7 +150,7 @@ class MonteCarloDriver {
   // Initial errors, block order; random-process blocks: their true state.
   std::vector<Eigen::VectorXd> initial_draws() {
     std::vector<Eigen::VectorXd> x;
-    for (const Eigen::MatrixXd& factor : plan_.P0_factor) x.push_back(draw(factor));
+    for (const Eigen::MatrixXd& factor : run_plan_.initial_factors) x.push_back(draw(factor));
     return x;
   }
   Eigen::VectorXd draw(const Eigen::MatrixXd& factor) {
@@ -200,11 +200,6 @@ Plan make_plan(const RunPlan& run, const Trajectory& truth) {
     const std::size_t k0 = plan.imu->epoch_index(t), k1 = plan.imu->epoch_index(e.t_s);
     plan.mid_s.push_back(plan.imu->epoch_time_s(k0 + (k1 - std::min(k1, k0)) / 2));
     t = e.t_s;
-  }
-  for (std::size_t b = 0; b < run.blocks.size(); ++b) {
-    const BlockSlice& s = run.layout->blocks()[b];
-    const Eigen::MatrixXd P0 = call_plugin(s.who, [&] { return run.blocks[b]->initial_covariance(); });
-    plan.P0_factor.push_back(covariance_factor(P0, s.label + ": initial covariance"));
   }
   return plan;
 }

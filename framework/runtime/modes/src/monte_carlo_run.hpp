@@ -9,13 +9,12 @@
 namespace pntfuse::runtime::monte_carlo {
 
 // The Monte Carlo part of the plan: the ideal IMU along the truth, the truth at each event,
-// the linearization epochs, the initial-covariance factors. Shared, immutable, by the runs.
+// the linearization epochs. Shared, immutable, by the runs.
 struct Plan {
   const RunPlan* run = nullptr;
   std::unique_ptr<IdealImu> imu;
   std::vector<NavSolution> truth_at_event;  // per timeline event
   std::vector<double> mid_s;                // per event: IMU epoch at mid-interval (linearization)
-  std::vector<Eigen::MatrixXd> P0_factor;   // per block
 };
 
 Plan make_plan(const RunPlan& plan, const Trajectory& truth);

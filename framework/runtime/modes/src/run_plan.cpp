@@ -1,4 +1,7 @@
+#include <pntfuse/runtime/plugin_call.hpp>
 #include <pntfuse/runtime/run_plan.hpp>
+
+#include "monte_carlo_statistics.hpp"
 
 #include <cmath>
 #include <sstream>
@@ -86,6 +89,17 @@ RunPlan plan_run(const ResolvedScenario& scenario, const Trajectory& truth) {
   if (s.mode == Mode::monte_carlo) {
     plan.inertial_block = the_inertial_block(s, plan.blocks);
     check_imu_grid(s, plan.span);
+    for (std::size_t b = 0; b < plan.blocks.size(); ++b) {
+      const BlockSlice& slice = plan.layout->blocks()[b];
+      const Eigen::MatrixXd P0 = call_plugin(slice.who, [&] { return plan.blocks[b]->initial_covariance(); });
+      try {
+        plan.initial_factors.push_back(monte_carlo::covariance_factor(P0, "the initial covariance"));
+      } catch (const std::runtime_error& e) {
+        const ConfigNode& node = s.state_blocks[b].node;
+        throw ConfigError(node.location(), node.key_path(),
+                          std::string(e.what()) + " (monte_carlo mode draws initial errors from it)");
+      }
+    }
   }
   plan.timeline = build_timeline(s, plan.span.file_t0_s, plan.span.t_start_s, plan.span.t_end_s);
   for (const TimelineEvent& e : plan.timeline)

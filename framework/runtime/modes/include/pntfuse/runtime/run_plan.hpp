@@ -34,8 +34,10 @@ struct RunPlan {
   std::shared_ptr<const StateLayout> layout;
   std::vector<TimelineEvent> timeline;
   std::vector<double> epoch_times_s;  // the propagation epochs: one output row each
-  // Monte Carlo mode: the one block modelling the INS errors (index into `blocks`).
+  // Monte Carlo mode: the one block modelling the INS errors (index into `blocks`), and per
+  // block a factor F of its initial covariance, F Fᵀ = P0, to draw initial errors from.
   std::size_t inertial_block = 0;
+  std::vector<Eigen::MatrixXd> initial_factors;
 };
 
 // Checks the scenario against its truth and its plugins (span, layout, and in Monte Carlo mode
