@@ -1,6 +1,6 @@
 // End-to-end tests of plotting: a 3-hour Monte Carlo output (the size of the Ottawa run) drawn
-// in a few seconds; the `pntfuse plot` / `pntfuse compare` commands and their exit codes; the
-// report opened by a headless Chromium when one is installed.
+// completely; the `pntfuse plot` / `pntfuse compare` commands and their exit codes; the report
+// opened by a headless Chromium when one is installed.
 #include "fixtures.hpp"
 
 #include <pntfuse/runtime/report.hpp>
@@ -9,7 +9,6 @@
 
 #include <sys/wait.h>
 
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 
@@ -46,7 +45,9 @@ const fs::path kSourceDir;
 
 }  // namespace
 
-TEST(ReportLarge, ThreeHourMonteCarloRunPlotsInSeconds) {
+// The size of the Ottawa run in Monte Carlo mode. How fast it is drawn is measured by
+// bench/report (bench_report), not asserted here.
+TEST(ReportLarge, ThreeHourMonteCarloRunDrawsEveryFigureAndTheReport) {
   REQUIRE_GNUPLOT();
   TempDir tmp;
   FixtureOptions o;
@@ -56,16 +57,20 @@ TEST(ReportLarge, ThreeHourMonteCarloRunPlotsInSeconds) {
   o.saved_runs = 20;
   o.error_budget = true;
   write_run(tmp.path(), o);
-  const auto start = std::chrono::steady_clock::now();
   const PlotResult r = plot_run(tmp.path(), PlotOptions{});
-  const double wall_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("3 h Monte Carlo output (10801 epochs, 16 states, 20 runs, error budget): "
-              "%zu figures + report.html in %.2f s\n",
-              r.figures.size(), wall_s);
-  RecordProperty("plot_wall_time_s", std::to_string(wall_s));
   EXPECT_EQ(r.figures.size(), 8u);
-  EXPECT_LT(wall_s, 60.0);  // a guard against losing decimation; typically a few seconds
+  for (const auto& f : r.figures) {
+    const PngInfo png = png_info(f);
+    EXPECT_TRUE(png.signature_ok && png.iend) << f;
+    EXPECT_EQ(png.width, 1200u) << f;
+    EXPECT_EQ(png.height, 900u) << f;
+  }
+  const std::string html = read_text(r.html);
+  std::size_t images = 0;
+  for (std::size_t p = html.find("<img"); p != std::string::npos; p = html.find("<img", p + 1))
+    ++images;
+  EXPECT_EQ(images, r.figures.size());
+  EXPECT_NE(html.find("Monte Carlo: 20 runs stored, 20 drawn."), std::string::npos);
 }
 
 TEST(ReportCli, PlotAndCompareExitCodes) {

@@ -1,4 +1,4 @@
-// Unit tests of the report library: CSV/JSON input, decimation, units, the figure model
+// Unit tests of the report library: CSV/JSON input, the min/max envelope, units, the figure model
 // (numbers checked against the fixture's closed-form sigmas), the files gnuplot writes (PNG
 // header/size, well-formed SVG with the requested size and the expected labels), the HTML
 // report (self-contained), compare, and the gnuplot-missing / gnuplot-failure paths.
@@ -10,7 +10,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <regex>
 
 using namespace pntfuse::runtime;
@@ -95,6 +97,50 @@ TEST(ReportCsv, ReadsHeaderAndNumbers) {
   EXPECT_EQ(t.column("missing"), -1);
 }
 
+// Every value is the correctly rounded double of its text (what strtod gives), whichever way
+// it is written; `keep` reads the first and the named columns and only counts the others.
+TEST(ReportCsv, NumbersAreExactAndSelectedColumnsAreRead) {
+  TempDir tmp;
+  const fs::path f = tmp.path() / "n.csv";
+  std::vector<std::string> texts = {
+      "0", "-0", "1", "+2.5", "0.00211177804", "5.41346e-05", "-1.5E+3", "1e22", "1e23",
+      "123456789012345", "1234567890123456", "0.1", "0.30000000000000004", "9007199254740993",
+      "1e-320", "4.9e-324", "1.7976931348623157e308", "2.2250738585072014e-308", ".5", "5.",
+      "1e-22", "3.14159265358979323846", "-7e0"};
+  std::uint64_t state = 12345;
+  for (int i = 0; i < 2000; ++i) {  // %.9g and %.17g of values over many decades
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    const double mantissa = static_cast<double>(state >> 11) / 9007199254740992.0;
+    const double v = (i % 2 ? -1.0 : 1.0) * mantissa * std::pow(10.0, (i % 61) - 30);
+    char buf[64];
+    std::snprintf(buf, sizeof buf, i % 3 ? "%.9g" : "%.17g", v);
+    texts.push_back(buf);
+  }
+  std::string csv = "t,x,skipped\n";
+  for (std::size_t i = 0; i < texts.size(); ++i)
+    csv += std::to_string(i) + "," + texts[i] + ",not a number\n";
+  write_text(f, csv);
+  const Table t = read_numeric_csv(f, {"x"});
+  ASSERT_EQ(t.columns, (std::vector<std::string>{"t", "x"}));
+  ASSERT_EQ(t.rows(), texts.size());
+  for (std::size_t i = 0; i < texts.size(); ++i) {
+    const double expected = std::strtod(texts[i].c_str(), nullptr);
+    EXPECT_EQ(std::memcmp(&t.at("x")[i], &expected, sizeof expected), 0)
+        << texts[i] << ": " << t.at("x")[i] << " vs " << expected;
+  }
+  EXPECT_THROW(t.at("skipped"), ReportInputError);
+  // Without `keep` every column is read, so the text column is an error.
+  EXPECT_EQ(error_of([&] { read_numeric_csv(f); }),
+            f.string() + ":2:5: expected a number in column 'skipped', found 'not a number'");
+  // A skipped column still counts.
+  write_text(f, "t,x,skipped\n0,1,2\n1,2\n");
+  EXPECT_EQ(error_of([&] { read_numeric_csv(f, {"x"}); }),
+            f.string() + ":3: expected 3 columns, found 2");
+  write_text(f, "t,x,skipped\n0,1,2,3\n");
+  EXPECT_EQ(error_of([&] { read_numeric_csv(f, {"x"}); }),
+            f.string() + ":2: expected 3 columns, found 4");
+}
+
 TEST(ReportCsv, ErrorsNameFileLineAndColumn) {
   TempDir tmp;
   const fs::path f = tmp.path() / "c.csv";
@@ -176,7 +222,7 @@ TEST(ReportInput, BadOutputDirectories) {
 
 // ---------------------------------------------------------------- helpers
 
-TEST(ReportHelpers, DecimationKeepsExtremesAndBound) {
+TEST(ReportHelpers, EnvelopeKeepsExtremesAndBound) {
   const std::size_t n = 100000;
   std::vector<double> t(n), y(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -186,7 +232,7 @@ TEST(ReportHelpers, DecimationKeepsExtremesAndBound) {
   y[54321] = 500.0;
   y[12345] = -7.0;
   std::vector<double> td, yd;
-  decimate_min_max(t, y, 2000, td, yd);
+  envelope_min_max(t, y, t.front(), t.back(), 1000, td, yd);
   EXPECT_LE(td.size(), 2000u);
   EXPECT_GE(td.size(), 1900u);
   EXPECT_DOUBLE_EQ(max_of(yd), 500.0);
@@ -195,11 +241,73 @@ TEST(ReportHelpers, DecimationKeepsExtremesAndBound) {
   // The spike sits at its own time.
   const auto k = static_cast<std::size_t>(std::max_element(yd.begin(), yd.end()) - yd.begin());
   EXPECT_DOUBLE_EQ(td[k], t[54321]);
-  // Every bucket keeps its saw-tooth peak (96) and trough (0).
+  // Every column keeps its saw-tooth peak (96) and trough (0).
   EXPECT_GT(std::count(yd.begin(), yd.end(), 96.0), 900);
   std::vector<double> ts(t.begin(), t.begin() + 50), ys(y.begin(), y.begin() + 50);
-  decimate_min_max(ts, ys, 2000, td, yd);
+  envelope_min_max(ts, ys, ts.front(), ts.back(), 1000, td, yd);
   EXPECT_EQ(yd, ys);
+}
+
+// The envelope per pixel column: a peak or trough of a single sample survives wherever it is
+// (first, middle or last sample of a column, first or last column); within a column the kept
+// samples stay in time order; a series no longer than the pixel width passes unchanged.
+TEST(ReportHelpers, EnvelopeKeepsEverySingleSamplePeakAndTroughInTimeOrder) {
+  const std::size_t n = 10801, columns = 500;  // 3 h at 1 s on a 500 px plot area
+  std::vector<double> t(n);
+  for (std::size_t i = 0; i < n; ++i) t[i] = static_cast<double>(i);
+  // Positions: both ends, a column's first/last sample (column width 21.6 s), arbitrary ones.
+  for (std::size_t at : {std::size_t{0}, std::size_t{1}, std::size_t{21}, std::size_t{22},
+                         std::size_t{43}, std::size_t{5000}, std::size_t{7777}, n - 2, n - 1}) {
+    for (double spike : {1000.0, -1000.0}) {
+      std::vector<double> y(n);
+      for (std::size_t i = 0; i < n; ++i) y[i] = std::sin(0.003 * static_cast<double>(i));
+      y[at] = spike;
+      const auto kept = envelope_indices(t, {&y}, t.front(), t.back(), columns);
+      EXPECT_LE(kept.size(), 2 * columns);
+      EXPECT_NE(std::find(kept.begin(), kept.end(), at), kept.end())
+          << "spike " << spike << " at sample " << at << " lost";
+      ASSERT_TRUE(std::is_sorted(kept.begin(), kept.end()));
+      EXPECT_EQ(std::adjacent_find(kept.begin(), kept.end()), kept.end());
+    }
+  }
+  // Time order within one column: the maximum comes before the minimum here.
+  std::vector<double> x{0, 1, 2, 3, 4, 5, 6, 7}, y{0, 9, 1, 2, -9, 3, 0, 0};
+  std::vector<double> xo, yo;
+  envelope_min_max(x, y, 0.0, 8.0, 1, xo, yo);
+  EXPECT_EQ(xo, (std::vector<double>{1, 4}));
+  EXPECT_EQ(yo, (std::vector<double>{9, -9}));
+  // Two columns of four samples: each keeps its own extremes, the second column after the first.
+  y = {5, 1, 7, 3, -2, 0, 4, 8};
+  envelope_min_max(x, y, 0.0, 8.0, 2, xo, yo);
+  EXPECT_EQ(xo, (std::vector<double>{1, 2, 4, 7}));
+  EXPECT_EQ(yo, (std::vector<double>{1, 7, -2, 8}));
+  // A band: the extremes of both edges, in time order (up to four samples per column).
+  const std::vector<double> hi{5, 6, 9, 6, 5, 6, 5, 6}, lo{0, 1, 0, 1, -3, 1, 0, 1};
+  const auto band = envelope_indices(x, {&hi, &lo}, 0.0, 8.0, 1);
+  EXPECT_EQ(band, (std::vector<std::size_t>{0, 1, 2, 4}));
+  // NaN points are not extremes (gnuplot skips them); a column of NaN only keeps nothing.
+  y = {NAN, 2, NAN, 1, NAN, NAN, NAN, NAN};
+  envelope_min_max(x, y, 0.0, 8.0, 2, xo, yo);
+  EXPECT_EQ(xo, (std::vector<double>{1, 3}));
+  // No longer than the pixel width: unchanged, NaN and uneven spacing included.
+  const std::vector<double> xs{0.0, 0.1, 0.2, 5.0, 5.01, 9.0}, ys{3, NAN, -1, 4, 4, 2};
+  envelope_min_max(xs, ys, 0.0, 9.0, 6, xo, yo);
+  EXPECT_EQ(xo, xs);
+  ASSERT_EQ(yo.size(), ys.size());
+  for (std::size_t i = 0; i < ys.size(); ++i)
+    EXPECT_TRUE(yo[i] == ys[i] || (std::isnan(yo[i]) && std::isnan(ys[i]))) << i;
+  envelope_min_max(xs, ys, 0.0, 9.0, 1000, xo, yo);
+  EXPECT_EQ(xo, xs);
+}
+
+TEST(ReportHelpers, EnvelopeColumnsCoverThePlotAreaOfAPanel) {
+  PlotOptions opt;  // 1200 px wide; 11 + 3 characters of margin at 8 px in the PNGs
+  EXPECT_GE(envelope_columns(opt, 1), 1200u - 14u * 8u);
+  EXPECT_LE(envelope_columns(opt, 1), 1200u);
+  EXPECT_GE(envelope_columns(opt, 2), 600u - 14u * 8u);
+  EXPECT_LE(envelope_columns(opt, 2), 600u);
+  opt.width_px = 500;
+  EXPECT_LE(envelope_columns(opt, 2), 250u);
 }
 
 TEST(ReportHelpers, UnitsAndGroups) {
@@ -274,10 +382,100 @@ TEST(ReportFigures, LongSeriesAreDecimatedAndTimeInHours) {
   EXPECT_NEAR(figs[0].xrange->second, 40000.0 / 3600.0, 1e-12);
   for (const auto& f : figs)
     for (const auto& p : f.panels)
-      for (const auto& l : p.lines) ASSERT_LE(l.x.size(), 2000u) << p.title;
+      for (const auto& l : p.lines)  // at most two samples per pixel column
+        ASSERT_LE(l.x.size(), 2 * envelope_columns(PlotOptions{}, f.cols)) << p.title;
   // The envelope's peak survives decimation.
   EXPECT_NEAR(max_of(panel_named(figs, "ins.pos_e").lines[0].y),
               3.0 * fixture_sigma(o, "ins.pos_e", 40000.0), 1e-9);
+}
+
+// Every kind of figure draws the envelope: a peak or trough of one sample out of 20001 reaches
+// gnuplot at its own time in ±3σ (covariance, compare), the Monte Carlo lines (grey runs, mean,
+// mean ± 3 std, filter ±3σ) and the error budget's stacked shares.
+TEST(ReportFigures, SingleSampleSpikesReachEveryFigure) {
+  const std::size_t n = 20001;  // 20000 s: time axis in min
+  const std::size_t peak = 12345, trough = 777, budget_spike = 4321;
+  auto sigma_n = [&](std::size_t i) { return i == peak ? 50.0 : 1.0 + 0.1 * std::sin(0.01 * i); };
+  auto sigma_e = [&](std::size_t i) {
+    return i == trough ? 0.001 : 2.0 + 0.1 * std::cos(0.01 * i);
+  };
+  TempDir cov, mc;
+  std::string c = "t,ins.pos_n,ins.pos_e\n", m = "t", r = "t,ins.pos_n,ins.pos_e\n";
+  for (const char* st : {"ins.pos_n", "ins.pos_e"})
+    for (const char* suffix : {".mean", ".std", ".sigma"}) m += std::string(",") + st + suffix;
+  m += "\n";
+  std::string a = "t,ins.pos_n,ins.pos_e\n", b = a;
+  char buf[256];
+  for (std::size_t i = 0; i < n; ++i) {
+    std::snprintf(buf, sizeof buf, "%zu,%.9g,%.9g\n", i, sigma_n(i), sigma_e(i));
+    c += buf;
+    std::snprintf(buf, sizeof buf, "%zu,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", i, sigma_n(i) - 1.0,
+                  sigma_n(i), sigma_n(i), sigma_e(i) - 2.0, sigma_e(i), sigma_e(i));
+    m += buf;
+    std::snprintf(buf, sizeof buf, "%zu,%.9g,%.9g\n", i, i == peak ? 40.0 : std::sin(0.3 * i),
+                  i == trough ? -40.0 : std::cos(0.3 * i));
+    r += buf;
+    a += std::to_string(i) + ",1,1\n";
+    b += std::to_string(i) + (i == budget_spike ? ",10,10\n" : ",0.01,0.01\n");
+  }
+  write_text(cov.path() / "covariance.csv", c);
+  write_text(cov.path() / "error_budget.csv",
+             "source,state,final_variance,final_share,peak_variance,peak_share\n"
+             "a,ins.pos_n,1,0.9999,1,1\na,ins.pos_e,1,0.9999,1,1\n"
+             "b,ins.pos_n,1e-4,1e-4,100,0.99\nb,ins.pos_e,1e-4,1e-4,100,0.99\n");
+  write_text(cov.path() / "error_budget" / "a.csv", a);
+  write_text(cov.path() / "error_budget" / "b.csv", b);
+  write_text(mc.path() / "monte_carlo.csv", m);
+  write_text(mc.path() / "runs" / "run_0000.csv", r);
+
+  // Has `line` a sample (x, y) (y_low with `low`) at the spike's time?
+  auto has = [](const Line& line, std::size_t i, double y, bool low = false) {
+    const double x = static_cast<double>(i) / 60.0;
+    for (std::size_t k = 0; k < line.x.size(); ++k)
+      if (std::abs(line.x[k] - x) < 1e-9 && std::abs((low ? line.y_low[k] : line.y[k]) - y) < 1e-6)
+        return true;
+    return false;
+  };
+  const RunData run = load_run(cov.path(), 0);
+  const auto figs = run_figures(run, PlotOptions{});
+  const auto& pn = panel_named(figs, "ins.pos_n");
+  const auto& pe = panel_named(figs, "ins.pos_e");
+  EXPECT_TRUE(has(pn.lines[0], peak, 150.0));
+  EXPECT_TRUE(has(pn.lines[1], peak, -150.0));
+  EXPECT_TRUE(has(pe.lines[0], trough, 0.003));
+  EXPECT_TRUE(has(pe.lines[1], trough, -0.003));
+  for (const auto& l : pn.lines) EXPECT_LT(l.x.size(), n / 8);  // and it is an envelope
+  // Error budget: source b takes 99 % of the variance for one sample.
+  const Figure* budget = nullptr;
+  for (const auto& f : figs)
+    if (f.name == "error_budget_ins") budget = &f;
+  ASSERT_NE(budget, nullptr);
+  for (const auto& p : budget->panels) {
+    ASSERT_EQ(p.lines.size(), 2u) << p.title;
+    EXPECT_TRUE(has(p.lines[0], budget_spike, 100.0 / 101.0)) << p.title;        // a: top edge
+    EXPECT_TRUE(has(p.lines[1], budget_spike, 100.0 / 101.0, true)) << p.title;  // b: bottom
+    EXPECT_LT(p.lines[1].x.size(), n / 8);
+  }
+  // Compare overlays.
+  const std::vector<RunData> two{run, load_run(cov.path(), 0)};
+  const auto cmp = compare_figures(two, run.states, PlotOptions{});
+  const auto& cn = panel_named(cmp, "ins.pos_n");
+  ASSERT_EQ(cn.lines.size(), 4u);
+  for (std::size_t k = 0; k < 4; ++k) EXPECT_TRUE(has(cn.lines[k], peak, k % 2 ? -150.0 : 150.0));
+  // Monte Carlo: grey run, mean, mean ± 3 std, ±3σ.
+  const auto mfigs = run_figures(load_run(mc.path(), 10), PlotOptions{});
+  const auto& mn = panel_named(mfigs, "ins.pos_n");
+  const auto& me = panel_named(mfigs, "ins.pos_e");
+  ASSERT_EQ(mn.lines.size(), 6u);
+  EXPECT_TRUE(has(mn.lines[0], peak, 40.0));
+  EXPECT_TRUE(has(me.lines[0], trough, -40.0));
+  EXPECT_TRUE(has(mn.lines[1], peak, 49.0));
+  EXPECT_TRUE(has(mn.lines[2], peak, 49.0 + 150.0));
+  EXPECT_TRUE(has(mn.lines[3], peak, 49.0 - 150.0));
+  EXPECT_TRUE(has(mn.lines[4], peak, 150.0));
+  EXPECT_TRUE(has(mn.lines[5], peak, -150.0));
+  EXPECT_TRUE(has(me.lines[4], trough, 0.003));
+  for (const auto& l : mn.lines) EXPECT_LT(l.x.size(), n / 8);
 }
 
 TEST(ReportFigures, MonteCarloLinesAndErrorBudgetShares) {
@@ -558,6 +756,11 @@ TEST(ReportGnuplot, FailureIsReportedWithStderrAndLeavesNoFile) {
     const std::string m = e.what();
     EXPECT_NE(m.find("gnuplot failed on figure 'ins_pos' (exit status 1)"), std::string::npos) << m;
     EXPECT_NE(m.find("undefined variable: boom"), std::string::npos) << m;
+    // The figures run in parallel; every failure is collected, named in figure order.
+    EXPECT_NE(m.find("(also failed: 5 more figures, 'ins_vel', 'ins_tilt', 'ins_accel_bias', "
+                     "'ins_gyro_bias', 'map_bias_value')"),
+              std::string::npos)
+        << m;
   }
   EXPECT_FALSE(fs::exists(tmp.path() / "plots/ins_pos.png"));
   EXPECT_TRUE(leftovers(tmp.path()).empty()) << leftovers(tmp.path()).front();

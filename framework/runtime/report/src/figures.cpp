@@ -1,5 +1,7 @@
 #include "internal.hpp"
 
+#include <pntfuse/runtime/columns.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -50,13 +52,23 @@ std::vector<Group> group_states(const std::vector<std::string>& states) {
   return groups;
 }
 
+// Pixel columns of a figure's time axis: series are reduced to their min/max envelope per column.
+struct Envelope {
+  double t_from_s, t_to_s;
+  std::size_t columns;
+};
+
+// y * y_scale against t / x_divisor, reduced to its envelope (scaling keeps the extremes' samples).
 Line make_line(const std::vector<double>& t_s, const std::vector<double>& y, double x_divisor,
-               double y_scale, std::size_t max_points, std::string title, std::string with) {
+               double y_scale, const Envelope& env, std::string title, std::string with) {
   Line line;
-  std::vector<double> scaled(y.size());
-  for (std::size_t i = 0; i < y.size(); ++i) scaled[i] = y[i] * y_scale;
-  decimate_min_max(t_s, scaled, max_points, line.x, line.y);
-  for (double& x : line.x) x /= x_divisor;
+  const auto kept = envelope_indices(t_s, {&y}, env.t_from_s, env.t_to_s, env.columns);
+  line.x.resize(kept.size());
+  line.y.resize(kept.size());
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    line.x[k] = t_s[kept[k]] / x_divisor;
+    line.y[k] = y[kept[k]] * y_scale;
+  }
   line.title = std::move(title);
   line.style = std::move(with);
   return line;
@@ -66,8 +78,9 @@ Line make_line(const std::vector<double>& t_s, const std::vector<double>& y, dou
 template <class PanelFor>
 void add_group_figures(const Group& g, const std::string& stem_prefix,
                        const std::string& title_suffix, const TimeAxis& axis,
-                       std::pair<double, double> xrange, const std::vector<Shade>& shades,
-                       PanelFor&& panel_for, std::vector<Figure>& figures) {
+                       std::pair<double, double> t_range_s, const std::vector<Shade>& shades,
+                       const PlotOptions& options, PanelFor&& panel_for,
+                       std::vector<Figure>& figures) {
   const Unit unit = unit_for_state(split_state(g.states.front()).second);
   for (std::size_t first = 0; first < g.states.size(); first += 6) {
     const std::size_t n = std::min<std::size_t>(6, g.states.size() - first);
@@ -77,12 +90,14 @@ void add_group_figures(const Group& g, const std::string& stem_prefix,
     fig.title = g.label + ": " + unit.quantity + " " + title_suffix;
     fig.caption = fig.title + " [" + unit.symbol + "]";
     fig.xlabel = axis.label;
-    fig.xrange = xrange;
+    fig.xrange =
+        std::make_pair(t_range_s.first / axis.divisor_s, t_range_s.second / axis.divisor_s);
     set_layout(fig, n);
+    const Envelope env{t_range_s.first, t_range_s.second, envelope_columns(options, fig.cols)};
     for (const auto& sh : shades) fig.shades.push_back({sh.label, sh.from_s / axis.divisor_s,
                                                         sh.to_s / axis.divisor_s});
     for (std::size_t i = first; i < first + n; ++i) {
-      Panel p = panel_for(g.states[i], unit);
+      Panel p = panel_for(g.states[i], unit, env);
       p.title = g.states[i];
       p.ylabel = split_state(g.states[i]).second + " [" + unit.symbol + "]";
       fig.panels.push_back(std::move(p));
@@ -93,7 +108,7 @@ void add_group_figures(const Group& g, const std::string& stem_prefix,
 
 void error_budget_figures(const RunData& run, const PlotOptions& options, const TimeAxis& axis,
                           std::vector<Figure>& figures) {
-  const fs::path budget_file = run.dir / "error_budget.csv";
+  const fs::path budget_file = run.dir / kErrorBudgetCsv;
   if (!fs::exists(budget_file)) return;
   const auto rows = read_text_csv(budget_file);
   if (rows.empty()) throw ReportInputError(budget_file.string() + ": empty file");
@@ -176,20 +191,22 @@ void error_budget_figures(const RunData& run, const PlotOptions& options, const 
   }
 
   // Stacked variance shares vs time, from the per-source 1-sigma series.
-  std::vector<Table> series;
+  std::vector<fs::path> files;
   for (const auto& s : sources) {
-    const fs::path f = run.dir / "error_budget" / (s + ".csv");
-    if (!fs::exists(f)) return;  // final shares only
-    series.push_back(read_numeric_csv(f));
-    if (series.back().rows() != series.front().rows())
-      throw ReportInputError(f.string() + ": " + std::to_string(series.back().rows()) +
+    files.push_back(run.dir / kErrorBudgetDir / (s + ".csv"));
+    if (!fs::exists(files.back())) return;  // final shares only
+  }
+  std::vector<Table> series(files.size());
+  parallel_for(files.size(), [&](std::size_t k) {
+    series[k] = read_numeric_csv(files[k], shown);  // the states drawn, not all of them
+  });
+  for (const auto& tab : series)
+    if (tab.rows() != series.front().rows())
+      throw ReportInputError(tab.file.string() + ": " + std::to_string(tab.rows()) +
                              " rows, but " + series.front().file.string() + " has " +
                              std::to_string(series.front().rows()));
-  }
-  const auto& t = series.front().at("t");
+  const auto& t = series.front().at(kTimeColumn);
   const std::size_t n = t.size();
-  const std::size_t stride = std::max<std::size_t>(1, (n + options.max_points_per_line - 1) /
-                                                          options.max_points_per_line);
   std::vector<Group> groups = group_states(shown);
   std::map<std::string, std::vector<std::string>> per_block;  // label → states, in order
   std::vector<std::string> labels;
@@ -208,6 +225,7 @@ void error_budget_figures(const RunData& run, const PlotOptions& options, const 
     fig.xrange = std::make_pair(t.front() / axis.divisor_s, t.back() / axis.divisor_s);
     const std::size_t n_panels = std::min<std::size_t>(block_states.size(), 6);
     set_layout(fig, n_panels);
+    const std::size_t columns = envelope_columns(options, fig.cols);
     for (const auto& sh : run.shades)
       fig.shades.push_back({sh.label, sh.from_s / axis.divisor_s, sh.to_s / axis.divisor_s});
     for (std::size_t si = 0; si < block_states.size() && si < 6; ++si) {
@@ -227,16 +245,21 @@ void error_budget_figures(const RunData& run, const PlotOptions& options, const 
       std::vector<double> below(n, 0.0), total(n, 0.0);
       for (const auto& v : var)
         for (std::size_t i = 0; i < n; ++i) total[i] += v[i];
+      std::vector<double> lo(n), hi(n);
       for (std::size_t k = 0; k < series.size(); ++k) {
-        Line line;
-        for (std::size_t i = 0; i < n; i += stride) {
-          const double lo = total[i] > 0.0 ? 100.0 * below[i] / total[i] : NAN;
-          const double hi = total[i] > 0.0 ? 100.0 * (below[i] + var[k][i]) / total[i] : NAN;
-          line.x.push_back(t[i] / axis.divisor_s);
-          line.y.push_back(hi);
-          line.y_low.push_back(lo);
+        for (std::size_t i = 0; i < n; ++i) {
+          lo[i] = total[i] > 0.0 ? 100.0 * below[i] / total[i] : NAN;
+          hi[i] = total[i] > 0.0 ? 100.0 * (below[i] + var[k][i]) / total[i] : NAN;
+          below[i] += var[k][i];
         }
-        for (std::size_t i = 0; i < n; ++i) below[i] += var[k][i];
+        // The band's envelope: the extremes of both its edges in every pixel column.
+        Line line;
+        const auto kept = envelope_indices(t, {&hi, &lo}, t.front(), t.back(), columns);
+        for (const std::size_t i : kept) {
+          line.x.push_back(t[i] / axis.divisor_s);
+          line.y.push_back(hi[i]);
+          line.y_low.push_back(lo[i]);
+        }
         line.title = si == static_cast<std::size_t>(fig.cols - 1) ? sources[k] : "";
         line.style = std::string("with filledcurves fs solid 0.85 lc rgb '") + palette(k) + "'";
         panel.lines.push_back(std::move(line));
@@ -252,18 +275,17 @@ void error_budget_figures(const RunData& run, const PlotOptions& options, const 
 std::vector<Figure> run_figures(const RunData& run, const PlotOptions& options) {
   std::vector<Figure> figures;
   const TimeAxis axis = time_axis_for(run.t_end_s - run.t_begin_s);
-  const auto xrange = std::make_pair(run.t_begin_s / axis.divisor_s, run.t_end_s / axis.divisor_s);
-  const std::size_t max_points = options.max_points_per_line;
+  const auto t_range_s = std::make_pair(run.t_begin_s, run.t_end_s);
   const char* blue = "#1f4e9e";
   const char* red = "#c8102e";
 
   for (const auto& g : group_states(run.states)) {
     if (run.monte_carlo) {
       const Table& mc = *run.monte_carlo;
-      const auto& t = mc.at("t");
+      const auto& t = mc.at(kTimeColumn);
       add_group_figures(
-          g, "", "(Monte Carlo, ±3σ)", axis, xrange, run.shades,
-          [&](const std::string& state, const Unit& unit) {
+          g, "", "(Monte Carlo, ±3σ)", axis, t_range_s, run.shades, options,
+          [&](const std::string& state, const Unit& unit, const Envelope& env) {
             Panel p;
             bool first = true;
             for (const auto& r : run.runs) {
@@ -271,16 +293,16 @@ std::vector<Figure> run_figures(const RunData& run, const PlotOptions& options) 
               if (c < 0) continue;
               p.lines.push_back(make_line(
                   r.values.front(), r.values[static_cast<std::size_t>(c)], axis.divisor_s,
-                  unit.per_si, max_points / 2,  // thin background lines: half the points
+                  unit.per_si, env,
                   first ? "runs (" + std::to_string(run.runs.size()) + " of " +
                               std::to_string(run.runs_available) + " stored)"
                         : "",
                   style("#a8a8a8", 0.5)));
               first = false;
             }
-            const auto& mean = mc.at(state + ".mean");
-            const auto& stdev = mc.at(state + ".std");
-            const auto& sigma = mc.at(state + ".sigma");
+            const auto& mean = mc.at(state + kMeanSuffix);
+            const auto& stdev = mc.at(state + kStdSuffix);
+            const auto& sigma = mc.at(state + kSigmaSuffix);
             std::vector<double> up(t.size()), down(t.size()), s3(t.size()), ms3(t.size());
             for (std::size_t i = 0; i < t.size(); ++i) {
               up[i] = mean[i] + 3.0 * stdev[i];
@@ -288,30 +310,30 @@ std::vector<Figure> run_figures(const RunData& run, const PlotOptions& options) 
               s3[i] = 3.0 * sigma[i];
               ms3[i] = -3.0 * sigma[i];
             }
-            p.lines.push_back(make_line(t, mean, axis.divisor_s, unit.per_si, max_points,
+            p.lines.push_back(make_line(t, mean, axis.divisor_s, unit.per_si, env,
                                         "ensemble mean", style(red, 1.0, 3)));
-            p.lines.push_back(make_line(t, up, axis.divisor_s, unit.per_si, max_points,
+            p.lines.push_back(make_line(t, up, axis.divisor_s, unit.per_si, env,
                                         "ensemble mean ±3σ", style(red, 1.6)));
             p.lines.push_back(
-                make_line(t, down, axis.divisor_s, unit.per_si, max_points, "", style(red, 1.6)));
-            p.lines.push_back(make_line(t, s3, axis.divisor_s, unit.per_si, max_points,
+                make_line(t, down, axis.divisor_s, unit.per_si, env, "", style(red, 1.6)));
+            p.lines.push_back(make_line(t, s3, axis.divisor_s, unit.per_si, env,
                                         "filter ±3σ", style(blue, 1.6, 2)));
             p.lines.push_back(
-                make_line(t, ms3, axis.divisor_s, unit.per_si, max_points, "", style(blue, 1.6, 2)));
+                make_line(t, ms3, axis.divisor_s, unit.per_si, env, "", style(blue, 1.6, 2)));
             return p;
           },
           figures);
     } else {
       const Table& cov = *run.covariance;
-      const auto& t = cov.at("t");
+      const auto& t = cov.at(kTimeColumn);
       add_group_figures(
-          g, "", "(±3σ)", axis, xrange, run.shades,
-          [&](const std::string& state, const Unit& unit) {
+          g, "", "(±3σ)", axis, t_range_s, run.shades, options,
+          [&](const std::string& state, const Unit& unit, const Envelope& env) {
             Panel p;
             const auto& sigma = cov.at(state);
-            p.lines.push_back(make_line(t, sigma, axis.divisor_s, 3.0 * unit.per_si, max_points,
+            p.lines.push_back(make_line(t, sigma, axis.divisor_s, 3.0 * unit.per_si, env,
                                         "±3σ", style(blue, 1.6)));
-            p.lines.push_back(make_line(t, sigma, axis.divisor_s, -3.0 * unit.per_si, max_points,
+            p.lines.push_back(make_line(t, sigma, axis.divisor_s, -3.0 * unit.per_si, env,
                                         "", style(blue, 1.6)));
             return p;
           },
@@ -340,20 +362,20 @@ std::vector<Figure> compare_figures(const std::vector<RunData>& runs,
   const std::vector<Shade> no_shades;
   for (const auto& g : group_states(states)) {
     add_group_figures(
-        g, "compare_", "(±3σ per run)", axis, std::make_pair(t0 / axis.divisor_s, t1 / axis.divisor_s),
-        same_shades ? runs.front().shades : no_shades,
-        [&](const std::string& state, const Unit& unit) {
+        g, "compare_", "(±3σ per run)", axis, std::make_pair(t0, t1),
+        same_shades ? runs.front().shades : no_shades, options,
+        [&](const std::string& state, const Unit& unit, const Envelope& env) {
           Panel p;
           for (std::size_t k = 0; k < runs.size(); ++k) {
             const RunData& r = runs[k];
             const Table& tab = r.covariance ? *r.covariance : *r.monte_carlo;
-            const auto& sigma = tab.at(r.covariance ? state : state + ".sigma");
-            const auto& t = tab.at("t");
-            p.lines.push_back(make_line(t, sigma, axis.divisor_s, 3.0 * unit.per_si,
-                                        options.max_points_per_line, r.name + " ±3σ",
+            const auto& sigma = tab.at(r.covariance ? state : state + kSigmaSuffix);
+            const auto& t = tab.at(kTimeColumn);
+            p.lines.push_back(make_line(t, sigma, axis.divisor_s, 3.0 * unit.per_si, env,
+                                        r.name + " ±3σ",
                                         style(palette(k), 1.6)));
-            p.lines.push_back(make_line(t, sigma, axis.divisor_s, -3.0 * unit.per_si,
-                                        options.max_points_per_line, "", style(palette(k), 1.6)));
+            p.lines.push_back(make_line(t, sigma, axis.divisor_s, -3.0 * unit.per_si, env, "",
+                                        style(palette(k), 1.6)));
           }
           return p;
         },

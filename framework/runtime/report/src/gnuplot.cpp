@@ -91,6 +91,32 @@ const char* shade_fill(bool in_front) {
   return in_front ? "transparent pattern 5" : "solid 0.6";
 }
 
+// A scratch file of the private work directory (no rename needed: nobody else looks there).
+void write_scratch(const fs::path& file, const void* data, std::size_t bytes) {
+  std::FILE* f = std::fopen(file.c_str(), "wb");
+  if (f == nullptr)
+    throw PlotError("cannot write " + file.string() + ": " + std::strerror(errno));
+  const bool ok = std::fwrite(data, 1, bytes, f) == bytes;
+  if (std::fclose(f) != 0 || !ok)
+    throw PlotError("cannot write " + file.string() + ": " + std::strerror(errno));
+}
+
+// The environment of the gnuplot processes: ours, plus glibc malloc settings (unless set) that
+// keep cairo's canvas-sized buffers in the heap instead of a fresh mmap (and page faults) for
+// every filled area.
+std::vector<std::string> gnuplot_environment() {
+  std::vector<std::string> env;
+  for (char** e = environ; *e != nullptr; ++e) env.emplace_back(*e);
+  for (const char* tunable :
+       {"MALLOC_MMAP_THRESHOLD_=67108864", "MALLOC_TRIM_THRESHOLD_=268435456"}) {
+    const std::string name(tunable, std::strchr(tunable, '=') + 1);
+    if (std::none_of(env.begin(), env.end(),
+                     [&](const std::string& e) { return e.rfind(name, 0) == 0; }))
+      env.emplace_back(tunable);
+  }
+  return env;
+}
+
 std::pair<double, double> auto_range(const Panel& panel) {
   double lo = INFINITY, hi = -INFINITY;
   for (const auto& line : panel.lines) {
@@ -111,7 +137,7 @@ std::pair<double, double> auto_range(const Panel& panel) {
 }  // namespace
 
 Gnuplot::Gnuplot(fs::path program, const PlotOptions& options)
-    : program_(std::move(program)), options_(options) {
+    : program_(std::move(program)), options_(options), environment_(gnuplot_environment()) {
   std::string tmpl = (fs::temp_directory_path() / "pntfuse-plot-XXXXXX").string();
   if (::mkdtemp(tmpl.data()) == nullptr)
     throw PlotError("cannot create a temporary directory: " + std::string(std::strerror(errno)));
@@ -125,27 +151,31 @@ Gnuplot::~Gnuplot() {
 
 Gnuplot::Rendered Gnuplot::render(const Figure& figure, const fs::path& out_dir,
                                   std::size_t id) const {
-  const fs::path data_file = work_dir_ / ("fig" + std::to_string(id) + ".dat");
+  const std::string data_stem = (work_dir_ / ("fig" + std::to_string(id) + "_")).string();
   const fs::path script_file = work_dir_ / ("fig" + std::to_string(id) + ".gp");
   const fs::path stderr_file = work_dir_ / ("fig" + std::to_string(id) + ".err");
   const fs::path final_file = out_dir / (figure.name + "." + extension(options_.format));
   const fs::path tmp_file = out_dir / ("." + final_file.filename().string() + ".tmp" +
                                        std::to_string(::getpid()));
 
-  // One data block per line (gnuplot `index`), separated by two blank lines.
-  std::string data;
+  // One binary file of doubles per line (x y, or x y y_low for a band): gnuplot reads them
+  // without parsing text, and each plot clause opens its own file instead of scanning one
+  // file for its `index` block.
+  std::vector<double> data;
   std::ostringstream script;
   script << "set encoding utf8\n";
   if (options_.format == PlotFormat::png)
     script << "set terminal pngcairo noenhanced size " << options_.width_px << ","
-           << options_.height_px << " font 'DejaVu Sans,9' background rgb 'white'\n";
+           << options_.height_px << " font 'DejaVu Sans," << kFontPt
+           << "' background rgb 'white'\n";
   else
     script << "set terminal svg noenhanced size " << options_.width_px << ","
-           << options_.height_px << " font 'DejaVu Sans,9' background rgb 'white'\n";
+           << options_.height_px << " font 'DejaVu Sans," << kFontPt
+           << "' background rgb 'white'\n";
   script << "set output " << quoted(tmp_file.string()) << "\n"
          << "set datafile missing 'NaN'\n"
          << "set grid lc rgb '#d8d8d8'\n"
-         << "set lmargin 11\n"
+         << "set lmargin " << kLeftMarginChars << "\n"
          << "set format y '%g'\n"
          << "set boxwidth 0.7 absolute\n"
          << "set multiplot layout " << figure.rows << "," << figure.cols << " title "
@@ -167,7 +197,7 @@ Gnuplot::Rendered Gnuplot::render(const Figure& figure, const fs::path& out_dir,
                               static_cast<std::size_t>(figure.cols - 1);
     const bool keyed = right_column && std::any_of(panel.lines.begin(), panel.lines.end(),
                                                    [](const Line& l) { return !l.title.empty(); });
-    script << "set rmargin " << (right_column ? key_margin : 3) << "\n"
+    script << "set rmargin " << (right_column ? key_margin : kRightMarginMinChars) << "\n"
            << (keyed ? "set key outside right top box font ',8' spacing 1.1\n" : "unset key\n");
     script << "set title " << quoted(panel.title) << "\n"
            << "set ylabel " << quoted(panel.ylabel) << "\n"
@@ -210,20 +240,20 @@ Gnuplot::Rendered Gnuplot::render(const Figure& figure, const fs::path& out_dir,
     }
     for (const auto& line : panel.lines) {
       const bool band = !line.y_low.empty();
+      const std::size_t fields = band ? 3 : 2;
+      const auto finite_or_nan = [](double v) { return std::isfinite(v) ? v : NAN; };
+      data.clear();
+      data.reserve(fields * std::max<std::size_t>(line.x.size(), 1));
       for (std::size_t i = 0; i < line.x.size(); ++i) {
-        data += num(line.x[i]);
-        data += ' ';
-        data += std::isfinite(line.y[i]) ? num(line.y[i]) : "NaN";
-        if (band) {
-          data += ' ';
-          data += std::isfinite(line.y_low[i]) ? num(line.y_low[i]) : "NaN";
-        }
-        data += '\n';
+        data.push_back(finite_or_nan(line.x[i]));
+        data.push_back(finite_or_nan(line.y[i]));
+        if (band) data.push_back(finite_or_nan(line.y_low[i]));
       }
-      if (line.x.empty()) data += "NaN NaN NaN\n";
-      data += "\n\n";
-      plots.push_back(quoted(data_file.string()) + " index " + std::to_string(block++) +
-                      (band ? " using 1:2:3 " : " using 1:2 ") + line.style +
+      if (line.x.empty()) data.assign(fields, NAN);  // an empty file would be an error
+      const fs::path data_file = data_stem + std::to_string(block++) + ".bin";
+      write_scratch(data_file, data.data(), data.size() * sizeof(double));
+      plots.push_back(quoted(data_file.string()) + " binary format='%" + std::to_string(fields) +
+                      "double'" + (band ? " using 1:2:3 " : " using 1:2 ") + line.style +
                       (line.title.empty() ? " notitle" : " title " + quoted(line.title)));
     }
     script << "plot ";
@@ -232,8 +262,8 @@ Gnuplot::Rendered Gnuplot::render(const Figure& figure, const fs::path& out_dir,
     if (panel.shaded && !figure.shades.empty()) script << "unset object\n";
   }
   script << "unset multiplot\nunset output\n";
-  write_file_atomic(data_file, data);
-  write_file_atomic(script_file, script.str());
+  const std::string script_text = script.str();
+  write_scratch(script_file, script_text.data(), script_text.size());
 
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
@@ -243,8 +273,11 @@ Gnuplot::Rendered Gnuplot::render(const Figure& figure, const fs::path& out_dir,
                                    O_WRONLY | O_CREAT | O_TRUNC, 0600);
   std::string program = program_.string(), script_arg = script_file.string();
   char* argv[] = {program.data(), script_arg.data(), nullptr};
+  std::vector<char*> envp;
+  for (const auto& e : environment_) envp.push_back(const_cast<char*>(e.c_str()));
+  envp.push_back(nullptr);
   pid_t pid = 0;
-  const int rc = ::posix_spawn(&pid, program.c_str(), &actions, nullptr, argv, environ);
+  const int rc = ::posix_spawn(&pid, program.c_str(), &actions, nullptr, argv, envp.data());
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) throw PlotError("cannot run " + program + ": " + std::strerror(rc));
   int status = 0;

@@ -1,5 +1,7 @@
 #include "internal.hpp"
 
+#include <pntfuse/runtime/columns.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -154,7 +156,7 @@ struct SigmaSeries {
 
 SigmaSeries sigma_of(const RunData& run, const std::string& state) {
   if (run.covariance) return {&run.covariance->at("t"), &run.covariance->at(state)};
-  return {&run.monte_carlo->at("t"), &run.monte_carlo->at(state + ".sigma")};
+  return {&run.monte_carlo->at("t"), &run.monte_carlo->at(state + kSigmaSuffix)};
 }
 
 double final_of(const std::vector<double>& v) { return v.back(); }
@@ -263,8 +265,8 @@ std::string run_report_html(const RunData& run, const std::vector<HtmlFigure>& f
       << "<th>ratio</th></tr>";
     for (const auto& state : run.states) {
       const Unit unit = unit_for_state(split_state(state).second);
-      const double e = run.monte_carlo->at(state + ".std").back();
-      const double f = run.monte_carlo->at(state + ".sigma").back();
+      const double e = run.monte_carlo->at(state + kStdSuffix).back();
+      const double f = run.monte_carlo->at(state + kSigmaSuffix).back();
       h << "<tr><td>" << html_escape(state) << " [" << html_escape(unit.symbol)
         << "]</td><td class=\"num\">" << fmt(3 * e * unit.per_si) << "</td><td class=\"num\">"
         << fmt(3 * f * unit.per_si) << "</td><td class=\"num\">" << (f > 0 ? fmt(e / f) : "–")

@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,15 +24,40 @@ struct Table {
   const std::vector<double>& at(const std::string& name) const;  // throws ReportInputError
 };
 
-Table read_numeric_csv(const fs::path& file);
+// keep non-empty: only the first column and the named ones are parsed and stored (the others
+// are counted, not read).
+Table read_numeric_csv(const fs::path& file, const std::vector<std::string>& keep = {});
 // Any CSV as strings (error_budget.csv has text columns).
 std::vector<std::vector<std::string>> read_text_csv(const fs::path& file);
 
-// Min/max decimation to at most max_points points (two per bucket: the bucket's extremes in
-// time order), so peaks and troughs of saw-tooth sigmas survive.
-void decimate_min_max(const std::vector<double>& t, const std::vector<double>& y,
-                      std::size_t max_points, std::vector<double>& t_out,
+// Page layout shared by the figure model and the gnuplot script: the font of the figures and
+// the panels' left and (smallest) right margins, in characters of that font.
+constexpr int kFontPt = 9;
+constexpr int kLeftMarginChars = 11;
+constexpr int kRightMarginMinChars = 3;
+
+// Pixel columns of the plot area of one panel of a figure `cols` panels wide: an upper bound
+// (gnuplot's characters are wider than the bound used for the margins), so that an envelope
+// column is never wider than a pixel.
+std::size_t envelope_columns(const PlotOptions& options, int cols);
+
+// Min/max envelope at pixel resolution: [x_from, x_to] is cut into `columns` equal columns, and
+// in each column (a run of consecutive samples whose x falls in it) every series of `ys` keeps
+// the sample where it is smallest and the one where it is largest; the indices of the kept
+// samples are returned in time (index) order. NaN and infinite values are ignored (gnuplot skips
+// such points and joins its neighbours), x outside the range counts in the first or last
+// column. Series of at most `columns` samples are kept whole (all indices, NaN included).
+std::vector<std::size_t> envelope_indices(const std::vector<double>& x,
+                                          const std::vector<const std::vector<double>*>& ys,
+                                          double x_from, double x_to, std::size_t columns);
+// The same for one series, as copies of the kept samples.
+void envelope_min_max(const std::vector<double>& x, const std::vector<double>& y, double x_from,
+                      double x_to, std::size_t columns, std::vector<double>& x_out,
                       std::vector<double>& y_out);
+
+// Calls f(i) for every i in [0, n) on up to std::thread::hardware_concurrency() threads (the
+// calling one included); the exception of the lowest failing i is rethrown after all finished.
+void parallel_for(std::size_t n, const std::function<void(std::size_t)>& f);
 
 // Writes via a temporary file in the same directory and rename(2) (AtomicFile).
 void write_file_atomic(const fs::path& file, const std::string& content);
@@ -116,6 +142,7 @@ class Gnuplot {
  private:
   fs::path program_;
   PlotOptions options_;
+  std::vector<std::string> environment_;  // of the gnuplot processes
   fs::path work_dir_;
 };
 

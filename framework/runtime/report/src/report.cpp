@@ -26,7 +26,49 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// Runs up to options.jobs gnuplot processes at once; warnings are logged in figure order.
+// gnuplot processes run at once: options.jobs, or one per hardware thread.
+std::size_t gnuplot_jobs(const PlotOptions& options) {
+  if (options.jobs > 0) return options.jobs;
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+// A rough relative cost of drawing a figure: a process and its panels, each line, and each
+// filled area (band), which costs gnuplot about ten lines.
+double drawing_cost(const Figure& figure) {
+  double cost = 20.0;
+  for (const auto& panel : figure.panels) {
+    cost += 2.0;
+    for (const auto& line : panel.lines) cost += line.y_low.empty() ? 1.0 : 10.0;
+  }
+  return cost;
+}
+
+// Every figure is attempted; the first failure (in figure order) is thrown, naming the figures
+// that failed after it. Errors other than PlotError propagate as they are.
+void throw_failures(const std::vector<Figure>& figures,
+                    const std::vector<std::exception_ptr>& errors) {
+  std::exception_ptr first;
+  std::string others;
+  std::size_t n_others = 0;
+  for (std::size_t i = 0; i < figures.size(); ++i) {
+    if (!errors[i]) continue;
+    if (!first) {
+      first = errors[i];
+      continue;
+    }
+    others += (n_others++ ? ", '" : "'") + figures[i].name + "'";
+  }
+  if (!first) return;
+  try {
+    std::rethrow_exception(first);
+  } catch (const PlotError& e) {
+    if (n_others == 0) throw;
+    throw PlotError(std::string(e.what()) + " (also failed: " + std::to_string(n_others) +
+                    (n_others == 1 ? " more figure, " : " more figures, ") + others + ")");
+  }
+}
+
+// Runs up to gnuplot_jobs() gnuplot processes at once; warnings are logged in figure order.
 std::vector<HtmlFigure> render_all(const std::vector<Figure>& figures, const fs::path& plots_dir,
                                    const fs::path& gnuplot, const PlotOptions& options,
                                    const Logger& logger, PlotResult& result) {
@@ -37,25 +79,38 @@ std::vector<HtmlFigure> render_all(const std::vector<Figure>& figures, const fs:
   std::vector<Gnuplot::Rendered> rendered(figures.size());
   std::vector<double> seconds(figures.size(), 0.0);
   std::vector<std::exception_ptr> errors(figures.size());
+  // The dearest figures first, so that the last one to finish is a cheap one.
+  std::vector<std::size_t> order(figures.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return drawing_cost(figures[a]) > drawing_cost(figures[b]);
+  });
   std::atomic<std::size_t> next{0};
   auto worker = [&] {
-    for (std::size_t i; (i = next++) < figures.size();) {
+    for (std::size_t k; (k = next++) < figures.size();) {
+      const std::size_t i = order[k];
       const auto start = std::chrono::steady_clock::now();
       try {
         rendered[i] = g.render(figures[i], plots_dir, i);
+      } catch (const PlotError& e) {  // every failure names its figure
+        const std::string what = e.what();
+        const std::string name = "'" + figures[i].name + "'";
+        errors[i] = what.find(name) != std::string::npos
+                        ? std::current_exception()
+                        : std::make_exception_ptr(PlotError("figure " + name + ": " + what));
       } catch (...) {
         errors[i] = std::current_exception();
       }
       seconds[i] = seconds_since(start);
     }
   };
-  const std::size_t jobs = std::clamp<std::size_t>(options.jobs, 1, std::max<std::size_t>(figures.size(), 1));
+  const std::size_t jobs = std::clamp<std::size_t>(gnuplot_jobs(options), 1,
+                                                    std::max<std::size_t>(figures.size(), 1));
   std::vector<std::thread> threads;
   for (std::size_t j = 1; j < jobs; ++j) threads.emplace_back(worker);
   worker();
   for (auto& t : threads) t.join();
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  throw_failures(figures, errors);
   std::vector<HtmlFigure> html;
   for (std::size_t i = 0; i < figures.size(); ++i) {
     if (!rendered[i].warnings.empty())

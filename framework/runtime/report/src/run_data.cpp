@@ -1,5 +1,7 @@
 #include "internal.hpp"
 
+#include <pntfuse/runtime/columns.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <tuple>
@@ -116,7 +118,7 @@ std::vector<Shade> shades_of(const YAML::Node& summary, double t0, double t1) {
 }
 
 void check_time_column(const Table& table) {
-  if (table.columns.empty() || table.columns.front() != "t")
+  if (table.columns.empty() || table.columns.front() != kTimeColumn)
     throw ReportInputError(table.file.string() + ":1: expected first column 't', found '" +
                            (table.columns.empty() ? std::string() : table.columns.front()) + "'");
   if (table.rows() == 0) throw ReportInputError(table.file.string() + ": no data rows");
@@ -129,13 +131,13 @@ RunData load_run(const fs::path& dir, std::size_t max_runs) {
   run.dir = dir;
   if (!fs::is_directory(dir))
     throw ReportInputError(dir.string() + ": not a directory (expected a pntfuse output directory)");
-  if (fs::exists(dir / "covariance.csv")) run.covariance = read_numeric_csv(dir / "covariance.csv");
-  if (fs::exists(dir / "monte_carlo.csv"))
-    run.monte_carlo = read_numeric_csv(dir / "monte_carlo.csv");
+  if (fs::exists(dir / kCovarianceCsv)) run.covariance = read_numeric_csv(dir / kCovarianceCsv);
+  if (fs::exists(dir / kMonteCarloCsv))
+    run.monte_carlo = read_numeric_csv(dir / kMonteCarloCsv);
   if (!run.covariance && !run.monte_carlo)
     throw ReportInputError(dir.string() +
                            ": no covariance.csv or monte_carlo.csv (not a pntfuse output directory)");
-  if (fs::exists(dir / "summary.json")) run.summary = parse_json_file(dir / "summary.json");
+  if (fs::exists(dir / kSummaryJson)) run.summary = parse_json_file(dir / kSummaryJson);
 
   const Table& primary = run.covariance ? *run.covariance : *run.monte_carlo;
   check_time_column(primary);
@@ -157,7 +159,7 @@ RunData load_run(const fs::path& dir, std::size_t max_runs) {
         run.states.push_back(state);
     }
     for (const auto& state : run.states)
-      for (const char* suffix : {".mean", ".std", ".sigma"})
+      for (const char* suffix : {kMeanSuffix, kStdSuffix, kSigmaSuffix})
         if (run.monte_carlo->column(state + suffix) < 0)
           throw ReportInputError(run.monte_carlo->file.string() + ":1: missing column '" +
                                  state + suffix + "'");
@@ -176,10 +178,11 @@ RunData load_run(const fs::path& dir, std::size_t max_runs) {
     }
     std::sort(files.begin(), files.end());
     run.runs_available = files.size();
-    for (std::size_t i = 0; i < files.size() && i < max_runs; ++i) {
-      run.runs.push_back(read_numeric_csv(files[i]));
-      check_time_column(run.runs.back());
-    }
+    run.runs.resize(std::min(files.size(), max_runs));
+    parallel_for(run.runs.size(), [&](std::size_t i) {
+      run.runs[i] = read_numeric_csv(files[i]);
+      check_time_column(run.runs[i]);
+    });
   }
 
   run.name = dir.filename().empty() ? dir.parent_path().filename().string()

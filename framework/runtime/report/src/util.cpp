@@ -3,14 +3,17 @@
 #include <pntfuse/runtime/output.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <charconv>
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 namespace pntfuse::runtime::report_detail {
 
@@ -28,9 +31,19 @@ const std::vector<double>& Table::at(const std::string& name) const {
 std::string read_file(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw ReportInputError(file.string() + ": cannot open: " + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  // One read of the whole file (the CSVs of a 3 h run are tens of MB).
+  std::error_code ec;
+  const auto size = fs::file_size(file, ec);
+  if (ec) {  // not a regular file: read it as a stream
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+  std::string text(static_cast<std::size_t>(size), '\0');
+  in.read(text.data(), static_cast<std::streamsize>(size));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (in.bad()) throw ReportInputError(file.string() + ": cannot read: " + std::strerror(errno));
+  return text;
 }
 
 namespace {
@@ -71,54 +84,126 @@ std::vector<std::string> split_fields(std::string_view line) {
   return fields;
 }
 
+// Clinger's fast path for the decimal numbers the outputs hold (at most 15 significant digits,
+// a power of ten within ±22): the exact mantissa times or over an exact power of ten is
+// correctly rounded, so the value is the one std::from_chars gives. Returns the end of the
+// number, or nullptr for anything else (std::from_chars decides then).
+const char* parse_decimal_fast(const char* s, const char* end, double& out) {
+  static const double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                  1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                  1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  const auto digit = [](char c) { return static_cast<unsigned>(c - '0') < 10u; };
+  const bool negative = s < end && *s == '-';
+  if (negative) ++s;
+  std::uint64_t mantissa = 0;
+  int significant = 0, exp10 = 0;
+  bool any = false;
+  const auto take = [&](char c) {
+    any = true;
+    if (mantissa != 0 || c != '0') ++significant;
+    mantissa = mantissa * 10 + static_cast<unsigned>(c - '0');
+  };
+  for (; s < end && digit(*s); ++s) take(*s);
+  if (s < end && *s == '.')
+    for (++s; s < end && digit(*s); ++s) take(*s), --exp10;
+  if (!any || significant > 15) return nullptr;
+  if (s < end && (*s == 'e' || *s == 'E')) {
+    const char* e = s + 1;
+    const bool e_negative = e < end && *e == '-';
+    if (e < end && (*e == '-' || *e == '+')) ++e;
+    if (e == end || !digit(*e)) return nullptr;
+    int value = 0;
+    for (; e < end && digit(*e); ++e) value = std::min(value * 10 + (*e - '0'), 100000);
+    exp10 += e_negative ? -value : value;
+    s = e;
+  }
+  if (exp10 < -22 || exp10 > 22) return nullptr;
+  const double m = static_cast<double>(mantissa);  // exact: below 10^15
+  const double v = exp10 < 0 ? m / kPow10[-exp10] : m * kPow10[exp10];
+  out = negative ? -v : v;
+  return s;
+}
+
 }  // namespace
 
-Table read_numeric_csv(const fs::path& file) {
+Table read_numeric_csv(const fs::path& file, const std::vector<std::string>& keep) {
   const std::string text = read_file(file);
   Table table;
   table.file = file;
   bool header = true;
+  std::vector<std::string> all_columns;
+  std::vector<int> slot;  // per file column: index into table.values, -1 when not kept
+  std::size_t last_kept = 0;
   for_each_line(text, [&](std::size_t line_no, std::string_view line) {
-    const std::string where = file.string() + ":" + std::to_string(line_no);
     if (header) {
-      table.columns = split_fields(line);
-      for (std::size_t c = 0; c < table.columns.size(); ++c) {
-        if (table.columns[c].empty())
+      const std::string where = file.string() + ":" + std::to_string(line_no);
+      all_columns = split_fields(line);
+      for (std::size_t c = 0; c < all_columns.size(); ++c) {
+        if (all_columns[c].empty())
           throw ReportInputError(where + ": empty column name in header (column " +
                                  std::to_string(c + 1) + ")");
-        if (std::count(table.columns.begin(), table.columns.begin() + static_cast<long>(c),
-                       table.columns[c]) != 0)
-          throw ReportInputError(where + ": duplicate column '" + table.columns[c] + "'");
+        if (std::count(all_columns.begin(), all_columns.begin() + static_cast<long>(c),
+                       all_columns[c]) != 0)
+          throw ReportInputError(where + ": duplicate column '" + all_columns[c] + "'");
+        const bool kept = keep.empty() || c == 0 ||
+                          std::find(keep.begin(), keep.end(), all_columns[c]) != keep.end();
+        slot.push_back(kept ? static_cast<int>(table.columns.size()) : -1);
+        if (kept) table.columns.push_back(all_columns[c]), last_kept = c;
       }
       table.values.assign(table.columns.size(), {});
+      // One row per remaining line (blank lines only make this an over-estimate).
+      const std::size_t rows = static_cast<std::size_t>(
+          std::count(text.begin() + (line.data() - text.data()), text.end(), '\n'));
+      for (auto& v : table.values) v.reserve(rows + 1);
       header = false;
       return;
     }
-    // A NUL-terminated copy of the line, for strchr and the strtod fallback.
-    const std::string row(line);
-    const char* p = row.c_str();
-    const std::size_t n_columns = table.columns.size();
+    // Fields are parsed in place; the text is NUL-terminated, so strtod may look past a field
+    // (it stops at the comma).
+    const char* const row = line.data();
+    const char* const row_end = row + line.size();
+    const char* p = row;
+    const std::size_t n_columns = all_columns.size();
     for (std::size_t c = 0; c < n_columns; ++c) {
-      const char* comma = std::strchr(p, ',');
-      const char* field_end = comma ? comma : row.c_str() + row.size();
-      if ((c + 1 < n_columns) != (comma != nullptr)) {
-        std::size_t found = 1 + static_cast<std::size_t>(std::count(row.begin(), row.end(), ','));
-        throw ReportInputError(where + ": expected " + std::to_string(n_columns) +
-                               " columns, found " + std::to_string(found));
+      if (c > last_kept) {  // nothing more to read: only check the number of fields
+        const auto commas = static_cast<std::size_t>(std::count(p, row_end, ','));
+        if (commas == n_columns - 1 - c) break;
+        const std::size_t found = 1 + static_cast<std::size_t>(std::count(row, row_end, ','));
+        throw ReportInputError(file.string() + ":" + std::to_string(line_no) + ": expected " +
+                               std::to_string(n_columns) + " columns, found " +
+                               std::to_string(found));
       }
-      const char* b = p;
-      while (b < field_end && (*b == ' ' || *b == '\t')) ++b;
-      if (b + 1 < field_end && *b == '+' && b[1] != '-') ++b;  // from_chars rejects '+'
-      double v = 0.0;
-      auto [end, ec] = std::from_chars(b, field_end, v);
-      if (ec == std::errc::result_out_of_range) v = std::strtod(b, nullptr);  // ±inf or 0
-      const char* q = end;
-      while (q < field_end && (*q == ' ' || *q == '\t')) ++q;
-      if (end == b || q != field_end)
-        throw ReportInputError(where + ":" + std::to_string(p - row.c_str() + 1) +
-                               ": expected a number in column '" + table.columns[c] +
-                               "', found '" + trim(std::string_view(p, field_end - p)) + "'");
-      table.values[c].push_back(v);
+      const char* comma =
+          static_cast<const char*>(std::memchr(p, ',', static_cast<std::size_t>(row_end - p)));
+      const char* field_end = comma ? comma : row_end;
+      if ((c + 1 < n_columns) != (comma != nullptr)) {
+        const std::size_t found = 1 + static_cast<std::size_t>(std::count(row, row_end, ','));
+        throw ReportInputError(file.string() + ":" + std::to_string(line_no) + ": expected " +
+                               std::to_string(n_columns) + " columns, found " +
+                               std::to_string(found));
+      }
+      if (slot[c] >= 0) {
+        const char* b = p;
+        while (b < field_end && (*b == ' ' || *b == '\t')) ++b;
+        if (b + 1 < field_end && *b == '+' && b[1] != '-') ++b;  // from_chars rejects '+'
+        double v = 0.0;
+        const char* end = parse_decimal_fast(b, field_end, v);
+        if (end == nullptr) {
+          const auto parsed = std::from_chars(b, field_end, v);
+          if (parsed.ec == std::errc::result_out_of_range)
+            v = std::strtod(b, nullptr);  // ±inf or 0
+          end = parsed.ptr;
+        }
+        const char* q = end;
+        while (q < field_end && (*q == ' ' || *q == '\t')) ++q;
+        if (end == b || q != field_end) {
+          const std::string_view field(p, static_cast<std::size_t>(field_end - p));
+          throw ReportInputError(file.string() + ":" + std::to_string(line_no) + ":" +
+                                 std::to_string(p - row + 1) + ": expected a number in column '" +
+                                 all_columns[c] + "', found '" + trim(field) + "'");
+        }
+        table.values[static_cast<std::size_t>(slot[c])].push_back(v);
+      }
       p = field_end + 1;
     }
   });
@@ -133,36 +218,93 @@ std::vector<std::vector<std::string>> read_text_csv(const fs::path& file) {
   return rows;
 }
 
-void decimate_min_max(const std::vector<double>& t, const std::vector<double>& y,
-                      std::size_t max_points, std::vector<double>& t_out,
+std::size_t envelope_columns(const PlotOptions& options, int cols) {
+  // gnuplot's cairo terminals make a 9 pt character about 8 px wide; 0.5 em is a lower bound,
+  // so the width left between the margins is an upper bound of the plot area.
+  constexpr double kMinCharPx = 0.5 * kFontPt;
+  const double panel_px = static_cast<double>(options.width_px) / std::max(cols, 1);
+  const double area_px = panel_px - (kLeftMarginChars + kRightMarginMinChars) * kMinCharPx;
+  return static_cast<std::size_t>(std::max(16.0, std::ceil(area_px)));
+}
+
+std::vector<std::size_t> envelope_indices(const std::vector<double>& x,
+                                          const std::vector<const std::vector<double>*>& ys,
+                                          double x_from, double x_to, std::size_t columns) {
+  std::size_t n = x.size();
+  for (const auto* y : ys) n = std::min(n, y->size());
+  std::vector<std::size_t> kept;
+  if (n <= columns || columns == 0 || !(x_to > x_from) || !std::isfinite(x_to - x_from)) {
+    kept.resize(n);
+    for (std::size_t i = 0; i < n; ++i) kept[i] = i;
+    return kept;
+  }
+  kept.reserve(std::min(n, 2 * ys.size() * columns + 2));
+  const double per_x = static_cast<double>(columns) / (x_to - x_from);
+  const double last = static_cast<double>(columns - 1);
+  auto column_of = [&](double xi) {
+    const double c = std::floor((xi - x_from) * per_x);
+    return c <= 0.0 ? 0.0 : c >= last ? last : c;  // NaN x: NaN, a column of its own
+  };
+  std::vector<std::size_t> in_column;
+  std::size_t begin = 0;
+  while (begin < n) {
+    // The run of consecutive samples in the same column: [begin, end).
+    const double c = column_of(x[begin]);
+    std::size_t end = begin + 1;
+    while (end < n && column_of(x[end]) == c) ++end;
+    in_column.clear();
+    for (const auto* series : ys) {
+      const std::vector<double>& y = *series;
+      std::size_t i_min = n, i_max = n;
+      for (std::size_t i = begin; i < end; ++i) {
+        if (!std::isfinite(y[i])) continue;
+        if (i_min == n || y[i] < y[i_min]) i_min = i;
+        if (i_max == n || y[i] > y[i_max]) i_max = i;
+      }
+      if (i_min == n) continue;  // nothing drawable in this column
+      in_column.push_back(i_min);
+      in_column.push_back(i_max);
+    }
+    std::sort(in_column.begin(), in_column.end());
+    in_column.erase(std::unique(in_column.begin(), in_column.end()), in_column.end());
+    kept.insert(kept.end(), in_column.begin(), in_column.end());
+    begin = end;
+  }
+  return kept;
+}
+
+void envelope_min_max(const std::vector<double>& x, const std::vector<double>& y, double x_from,
+                      double x_to, std::size_t columns, std::vector<double>& x_out,
                       std::vector<double>& y_out) {
-  t_out.clear();
-  y_out.clear();
-  const std::size_t n = std::min(t.size(), y.size());
-  if (n <= max_points || max_points < 4) {
-    t_out.assign(t.begin(), t.begin() + static_cast<long>(n));
-    y_out.assign(y.begin(), y.begin() + static_cast<long>(n));
-    return;
+  const auto kept = envelope_indices(x, {&y}, x_from, x_to, columns);
+  x_out.resize(kept.size());
+  y_out.resize(kept.size());
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    x_out[k] = x[kept[k]];
+    y_out[k] = y[kept[k]];
   }
-  const std::size_t buckets = max_points / 2;
-  t_out.reserve(2 * buckets);
-  y_out.reserve(2 * buckets);
-  for (std::size_t b = 0; b < buckets; ++b) {
-    const std::size_t i0 = b * n / buckets, i1 = (b + 1) * n / buckets;
-    std::size_t i_min = i0, i_max = i0;
-    for (std::size_t i = i0; i < i1; ++i) {
-      if (std::isnan(y[i])) continue;
-      if (std::isnan(y[i_min]) || y[i] < y[i_min]) i_min = i;
-      if (std::isnan(y[i_max]) || y[i] > y[i_max]) i_max = i;
+}
+
+void parallel_for(std::size_t n, const std::function<void(std::size_t)>& f) {
+  std::vector<std::exception_ptr> errors(n);
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t i; (i = next++) < n;) {
+      try {
+        f(i);
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
     }
-    const std::size_t first = std::min(i_min, i_max), second = std::max(i_min, i_max);
-    t_out.push_back(t[first]);
-    y_out.push_back(y[first]);
-    if (second != first) {
-      t_out.push_back(t[second]);
-      y_out.push_back(y[second]);
-    }
-  }
+  };
+  const std::size_t threads =
+      std::min<std::size_t>(std::max(1u, std::thread::hardware_concurrency()), n);
+  std::vector<std::thread> pool;
+  for (std::size_t j = 1; j < threads; ++j) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
 }
 
 void write_file_atomic(const fs::path& file, const std::string& content) {

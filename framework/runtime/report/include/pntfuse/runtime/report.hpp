@@ -24,12 +24,11 @@ const char* extension(PlotFormat format);
 struct PlotOptions {
   bool enabled = true;                  // scenario `output.plots`
   PlotFormat format = PlotFormat::png;  // scenario `output.plot_format`
-  int width_px = 1200;                  // size of one figure
-  int height_px = 900;
-  std::size_t max_points_per_line = 2000;  // longer series are min/max decimated
-  std::size_t max_runs_drawn = 50;         // Monte Carlo runs drawn in grey
-  std::string gnuplot = "gnuplot";         // program name searched in PATH, or a path
-  unsigned jobs = 2;                       // gnuplot processes run at once
+  int width_px = 1200;                  // size of one figure; series are drawn as their
+  int height_px = 900;                  // min/max envelope per pixel column of a panel
+  std::size_t max_runs_drawn = 50;      // Monte Carlo runs drawn in grey
+  std::string gnuplot = "gnuplot";      // program name searched in PATH, or a path
+  unsigned jobs = 0;  // gnuplot processes run at once; 0: std::thread::hardware_concurrency()
   bool write_html = true;                  // OUTDIR/report.html (compare: DIR/report.html)
 };
 
