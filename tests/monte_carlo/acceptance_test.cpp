@@ -139,3 +139,66 @@ TEST(MonteCarloAcceptance, UkfGivesTheSameStatisticsAsEkf) {
 }
 
 }  // namespace
+
+namespace {
+
+// Ottawa, GPS until 3500 s, then baro only; HG9900; 7000 s at a 10 Hz IMU (cheap), 3 runs.
+test::LoadedScenario ottawa_outage(bool feedback) {
+  return test::load("ottawa_gps_outage.yaml",
+                    {"mode=monte_carlo", "monte_carlo={runs: 3, imu_rate: 10}", "trajectory.duration=7000",
+                     std::string("fusion.feedback={enabled: ") + (feedback ? "true" : "false") + "}"});
+}
+
+// Feed-forward over a long outage: the uncorrected INS leaves the region where the error model
+// linearized about it holds (the vertical channel grows like e^(t/570 s)); every run must be
+// flagged as diverged after the outage starts, never averaged into the statistics, and the
+// mode must fail instead of writing them.
+TEST(MonteCarloDivergence, FeedForwardOverALongOutageIsDetectedAndNotAveraged) {
+  const test::LoadedScenario sc = ottawa_outage(false);
+  const Trajectory truth = sc.truth();
+  MonteCarloSettings settings;
+  settings.threads = 2;
+  const MonteCarloResult mc = run_monte_carlo(sc.resolved, truth, settings);
+  EXPECT_EQ(mc.runs_completed, 3);
+  ASSERT_EQ(mc.diverged.size(), 3u);
+  for (const DivergedRun& d : mc.diverged) {
+    EXPECT_GT(d.t_s - truth.start_time_s(), 3500.0) << d.reason;
+    EXPECT_NE(d.reason.find("NEES"), std::string::npos) << d.reason;
+  }
+  EXPECT_EQ(mc.runs_in_statistics(), 0);
+
+  const auto dir = test::temp_dir("diverged");
+  RunOptions options;
+  options.output_dir = dir;
+  options.threads = 2;
+  options.progress = false;
+  try {
+    run_monte_carlo_mode(plan_run(sc.resolved, truth), truth, options, std::chrono::steady_clock::now());
+    ADD_FAILURE() << "a Monte Carlo whose runs all diverged succeeded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("all 3 runs diverged"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "monte_carlo.csv"));
+  std::filesystem::remove_all(dir);
+}
+
+// The default (closed loop) over the same flight stays consistent: no run diverges and the
+// NEES averaged over time is near its dof.
+TEST(MonteCarloDivergence, ClosedLoopOverTheSameOutageStaysConsistent) {
+  const test::LoadedScenario sc = ottawa_outage(true);
+  MonteCarloSettings settings;
+  settings.threads = 2;
+  const MonteCarloResult mc = run_monte_carlo(sc.resolved, sc.truth(), settings);
+  EXPECT_TRUE(mc.diverged.empty());
+  ASSERT_EQ(mc.runs_in_statistics(), 3);
+  double nees = 0.0, dof = 0.0;
+  for (Eigen::Index e = 0; e < mc.nees_mean.size(); ++e) {
+    nees += mc.nees_mean(e);
+    dof += mc.nees_dof(e);
+  }
+  // 3 runs x 7000 correlated epochs: the time-averaged NEES / dof is within ±50% of 1 unless
+  // the filter is inconsistent (feed-forward reaches 1e3 and more).
+  EXPECT_NEAR(nees / dof, 1.0, 0.5);
+}
+
+}  // namespace

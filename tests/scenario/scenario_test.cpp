@@ -137,7 +137,7 @@ TEST(Scenario, DefaultsWhereOmitted) {
   EXPECT_FALSE(s.trajectory.duration_s);
   EXPECT_EQ(s.propagation_dt_s, 1.0);
   EXPECT_EQ(s.fusion.strategy, "ekf");
-  EXPECT_FALSE(s.fusion.feedback.enabled);
+  EXPECT_TRUE(s.fusion.feedback.enabled);  // closed loop unless asked otherwise
   EXPECT_EQ(s.fusion.feedback.interval_s, 0.0);
   EXPECT_FALSE(s.fusion.options);
   EXPECT_EQ(s.state_blocks[0].label, "fogm");

@@ -32,7 +32,7 @@ void write_monte_carlo_csv(const std::filesystem::path& file, const MonteCarloRe
 void write_nees_csv(const std::filesystem::path& file, const MonteCarloResult& r) {
   AtomicFile out(file);
   CsvWriter csv(out.stream(), {kTimeColumn, "nees", "dof", "lower95", "upper95"});
-  const double N = static_cast<double>(r.runs_completed);
+  const double N = static_cast<double>(r.runs_in_statistics());
   for (std::size_t e = 0; e < r.t_s.size(); ++e) {
     const auto i = static_cast<Eigen::Index>(e);
     const double dof = r.nees_dof(i);
@@ -54,7 +54,7 @@ struct Consistency {
   Consistency(const MonteCarloResult& result, const CovarianceResult& analysis) {
     const Eigen::Index n = static_cast<Eigen::Index>(result.state_names.size());
     const auto epochs = static_cast<Eigen::Index>(result.t_s.size());
-    const double N = static_cast<double>(result.runs_completed);
+    const double N = static_cast<double>(result.runs_in_statistics());
     ratio_mean = ratio_dev = mean_z = Eigen::VectorXd::Zero(n);
     ratio_epochs = Eigen::VectorXi::Zero(n);
     for (Eigen::Index e = 0; e < epochs; ++e) {
@@ -103,7 +103,7 @@ void write_monte_carlo_outputs(const RunPlan& plan, const CovarianceResult& anal
 
   const Consistency c(result, analysis);
   const Eigen::Index n = static_cast<Eigen::Index>(result.state_names.size());
-  const double N = static_cast<double>(result.runs_completed);
+  const double N = static_cast<double>(result.runs_in_statistics());
   const bool partial = result.runs_completed < result.runs_requested;
   SummaryInputs summary(*plan.scenario, result.state_names, result.t_s, result.sigma, started);
   for (const SensorCounts& count : result.counts)  // per run (mean over runs, rounded)
@@ -122,6 +122,16 @@ void write_monte_carlo_outputs(const RunPlan& plan, const CovarianceResult& anal
     json.field("runs_completed", static_cast<long long>(result.runs_completed));
     json.field("partial", partial);
     json.field("partial_note", "statistics over runs 0 .. runs_completed-1 (contiguous from run 0)");
+    json.field("runs_diverged", static_cast<long long>(result.diverged.size()));
+    json.field("runs_in_statistics", static_cast<long long>(result.runs_in_statistics()));
+    json.field("diverged_nees_per_dof", kDivergedNeesPerDof);
+    json.key("diverged").begin_array();
+    for (const DivergedRun& d : result.diverged) {
+      json.begin_object();
+      json.field("run", static_cast<long long>(d.run)).field("t", d.t_s).field("reason", d.reason);
+      json.end_object();
+    }
+    json.end_array();
     json.field("seed", static_cast<long long>(s.monte_carlo.seed));
     json.field("imu_rate", s.monte_carlo.imu_rate_hz);
     json.field("threads", result.threads);
@@ -181,7 +191,24 @@ void run_monte_carlo_mode(const RunPlan& plan, const Trajectory& truth, const Ru
   const MonteCarloResult result = run_monte_carlo(plan, truth, settings);
   if (result.runs_completed == 0)
     throw std::runtime_error("monte carlo: interrupted before any run completed; nothing written");
+  const auto diverged = static_cast<long>(result.diverged.size());
+  std::string first;
+  if (diverged > 0) {
+    const DivergedRun& d = result.diverged.front();
+    first = "run " + std::to_string(d.run) + " at t = " + std::to_string(d.t_s) + " s: " + d.reason;
+  }
+  if (result.runs_in_statistics() == 0)
+    throw std::runtime_error("monte carlo: all " + std::to_string(diverged) + " runs diverged (first: " + first +
+                             "); nothing written");
   write_monte_carlo_outputs(plan, analysis, result, options, started);
+  if (diverged == 0) return;
+  const std::string message = "monte carlo: " + std::to_string(diverged) + " of " +
+                              std::to_string(result.runs_completed) +
+                              " runs diverged and are left out of the statistics (summary.json: diverged; first: " +
+                              first + ")";
+  if (!plan.scenario->scenario.monte_carlo.allow_divergence)
+    throw std::runtime_error(message + "; set monte_carlo.allow_divergence: true to accept them");
+  if (options.logger) options.logger->warn(message);
 }
 
 }  // namespace pntfuse::runtime

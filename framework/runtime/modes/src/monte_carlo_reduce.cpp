@@ -38,7 +38,7 @@ MonteCarloResult run_monte_carlo(const RunPlan& run_plan, const Trajectory& trut
         if (settings.on_run) settings.on_run(trace);
         std::lock_guard<std::mutex> lock(mutex);
         pending.emplace(r, std::move(trace));
-        while (!pending.empty() && pending.begin()->first == acc.count()) {
+        while (!pending.empty() && pending.begin()->first == acc.runs_added()) {
           acc.add(pending.begin()->second);
           pending.erase(pending.begin());
         }

@@ -8,7 +8,10 @@
 #include "timeline_walker.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <ctime>
+#include <limits>
+#include <sstream>
 
 namespace pntfuse::runtime::monte_carlo {
 
@@ -31,6 +34,12 @@ Rng run_rng(std::uint64_t seed, long run) {
                     static_cast<std::uint32_t>(r), static_cast<std::uint32_t>(r >> 32)};
   return Rng(seq);
 }
+
+// Ends a run that diverged (see kDivergedNeesPerDof).
+struct RunDiverged {
+  std::string reason;
+  double t_s;
+};
 
 // Linearizes about the INS solution, simulates the sensors from the truth, closes the loop,
 // scores the estimate at each epoch.
@@ -63,10 +72,12 @@ class MonteCarloDriver {
     last_feedback_s_ = run_plan_.span.t_start_s;
     const auto n = static_cast<Eigen::Index>(run_plan_.layout->num_states());
     const auto epochs = static_cast<Eigen::Index>(run_plan_.epoch_times_s.size());
-    trace_.error.resize(epochs, n);
-    trace_.variance.resize(epochs, n);
-    trace_.nees.resize(epochs);
-    trace_.nees_dof.resize(epochs);
+    // NaN until recorded: a diverged run's rows after it stopped.
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    trace_.error.setConstant(epochs, n, nan);
+    trace_.variance.setConstant(epochs, n, nan);
+    trace_.nees.setConstant(epochs, nan);
+    trace_.nees_dof.setZero(epochs);
     error_.resize(n);
   }
 
@@ -144,6 +155,12 @@ class MonteCarloDriver {
     const auto [nees, dof] = normalized_error_squared(P, variance_, error_);
     trace_.nees(row) = nees;
     trace_.nees_dof(row) = dof;
+    if (!error_.allFinite() || !std::isfinite(nees) || (dof > 0 && nees > kDivergedNeesPerDof * dof)) {
+      std::ostringstream why;
+      why.precision(3);
+      why << "NEES " << nees << " for " << dof << " dof (above " << kDivergedNeesPerDof << " per dof)";
+      throw RunDiverged{why.str(), run_plan_.timeline[e].t_s};
+    }
   }
 
  private:
@@ -212,7 +229,18 @@ MonteCarloRunTrace simulate_run(const Plan& plan, long run) {
   trace.run = run;
   FusionEngine engine(rp.layout, rp.blocks, rp.processors, rp.scenario->make_strategy());
   MonteCarloDriver driver(plan, run, engine, trace);
-  trace.counts = walk_timeline(rp, engine, driver);
+  try {
+    trace.counts = walk_timeline(rp, engine, driver);
+  } catch (const RunDiverged& d) {
+    trace.diverged = true;
+    trace.diverged_at_s = d.t_s;
+    trace.divergence = d.reason;
+  } catch (const NumericalBreakdown& b) {
+    trace.diverged = true;
+    trace.diverged_at_s = b.t_s();
+    trace.divergence = b.what();
+  }
+  if (trace.diverged) trace.counts.assign(rp.processors.size(), SensorCounts{});
   trace.ins_time_s = driver.ins_time_s();
   trace.filter_time_s = seconds_since(run_started) - trace.ins_time_s;
   trace.cpu_time_s = thread_cpu_time_s() - cpu_started_s;

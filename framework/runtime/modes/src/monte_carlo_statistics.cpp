@@ -64,6 +64,14 @@ std::pair<double, int> normalized_error_squared(const Eigen::MatrixXd& P, const 
 }
 
 void Accumulator::add(const MonteCarloRunTrace& r) {
+  ++runs_added_;
+  ins_time_s_ += r.ins_time_s;
+  filter_time_s_ += r.filter_time_s;
+  cpu_time_s_ += r.cpu_time_s;
+  if (r.diverged) {
+    diverged_.push_back({r.run, r.diverged_at_s, r.divergence});
+    return;
+  }
   ++count_;
   if (count_ == 1) {
     mean_ = r.error;
@@ -83,13 +91,14 @@ void Accumulator::add(const MonteCarloRunTrace& r) {
       counts_[i].skipped += r.counts[i].skipped;
     }
   }
-  ins_time_s_ += r.ins_time_s;
-  filter_time_s_ += r.filter_time_s;
-  cpu_time_s_ += r.cpu_time_s;
 }
 
 void Accumulator::finish(MonteCarloResult& result) const {
-  result.runs_completed = count_;
+  result.runs_completed = runs_added_;
+  result.diverged = diverged_;
+  result.ins_time_s = ins_time_s_;
+  result.filter_time_s = filter_time_s_;
+  result.cpu_time_s = cpu_time_s_;
   if (count_ == 0) return;
   const double N = static_cast<double>(count_);
   result.mean = mean_;
@@ -99,9 +108,6 @@ void Accumulator::finish(MonteCarloResult& result) const {
   result.nees_mean = nees_sum_ / N;
   result.nees_dof = nees_dof_;
   result.counts = counts_;
-  result.ins_time_s = ins_time_s_;
-  result.filter_time_s = filter_time_s_;
-  result.cpu_time_s = cpu_time_s_;
 }
 
 }  // namespace monte_carlo

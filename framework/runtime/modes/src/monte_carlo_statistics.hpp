@@ -17,16 +17,18 @@ Eigen::MatrixXd covariance_factor(const Eigen::MatrixXd& P, const std::string& w
 std::pair<double, int> normalized_error_squared(const Eigen::MatrixXd& P, const Eigen::VectorXd& variance,
                                                 const Eigen::VectorXd& error);
 
-// Ensemble sums (Welford) over runs added in run order.
+// Ensemble sums (Welford) over runs added in run order; diverged runs are only listed.
 class Accumulator {
  public:
   void add(const MonteCarloRunTrace& run);
-  long count() const { return count_; }
+  long runs_added() const { return runs_added_; }
   // Fills the statistics of `result` (mean, std, sigma, NEES, counts, times).
   void finish(MonteCarloResult& result) const;
 
  private:
-  long count_ = 0;
+  long runs_added_ = 0;
+  long count_ = 0;  // in the statistics
+  std::vector<DivergedRun> diverged_;
   Eigen::MatrixXd mean_, m2_, variance_sum_;
   Eigen::VectorXd nees_sum_;
   Eigen::VectorXi nees_dof_;

@@ -23,8 +23,17 @@
 
 namespace pntfuse::runtime {
 
-// Throws std::runtime_error when the filter's covariance has non-finite or negative variances
-// or its estimate is not finite.
+// The filter's covariance has non-finite or negative variances or its estimate is not finite.
+class NumericalBreakdown : public std::runtime_error {
+ public:
+  NumericalBreakdown(const std::string& what, double t_s) : std::runtime_error(what), t_s_(t_s) {}
+  double t_s() const { return t_s_; }
+
+ private:
+  double t_s_;
+};
+
+// Throws NumericalBreakdown (a std::runtime_error) when the filter has broken down.
 inline void check_breakdown(const FusionStrategy& filter, double t_s, const std::string& run_name) {
   const Eigen::MatrixXd& P = filter.covariance();
   bool broken = !filter.estimate().allFinite();
@@ -35,7 +44,7 @@ inline void check_breakdown(const FusionStrategy& filter, double t_s, const std:
   msg.precision(12);
   msg << run_name << "numerical breakdown at t = " << t_s
       << " s: the filter has non-finite or negative variances or a non-finite estimate";
-  throw std::runtime_error(msg.str());
+  throw NumericalBreakdown(msg.str(), t_s);
 }
 
 template <class Driver>

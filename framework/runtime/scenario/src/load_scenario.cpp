@@ -209,6 +209,7 @@ Scenario load_scenario(const fs::path& file, const std::vector<std::string>& ove
     s.monte_carlo.imu_rate_hz = mc->positive("imu_rate", s.monte_carlo.imu_rate_hz);
     s.monte_carlo.saved_runs = integer_at_least(*mc, "saved_runs", s.monte_carlo.saved_runs, 0);
     s.monte_carlo.threads = static_cast<int>(integer_at_least(*mc, "threads", s.monte_carlo.threads, 0));
+    s.monte_carlo.allow_divergence = mc->boolean("allow_divergence", s.monte_carlo.allow_divergence);
   }
 
   s.output.dir = (file.parent_path() / "out" / s.name).lexically_normal();

@@ -61,7 +61,7 @@ const std::map<std::string, std::vector<std::string>>& host_keys() {
       {"state_blocks[]", {"plugin", "label"}},
       {"measurements[]", {"plugin", "label", "interval", "active"}},
       {"measurements[].active[]", {"from", "to"}},
-      {"monte_carlo", {"runs", "seed", "imu_rate", "saved_runs", "threads"}},
+      {"monte_carlo", {"runs", "seed", "imu_rate", "saved_runs", "threads", "allow_divergence"}},
       {"output", {"dir", "plots", "plot_format"}},
   };
   return keys;
@@ -231,7 +231,7 @@ void log_scenario(const ResolvedScenario& r, const Logger& logger) {
   std::ostringstream mc;
   mc << "monte_carlo: runs " << s.monte_carlo.runs << ", seed " << s.monte_carlo.seed << ", imu_rate "
      << s.monte_carlo.imu_rate_hz << " Hz, saved_runs " << s.monte_carlo.saved_runs << ", threads "
-     << s.monte_carlo.threads;
+     << s.monte_carlo.threads << ", allow_divergence " << (s.monte_carlo.allow_divergence ? "true" : "false");
   logger.debug(mc.str());
   for (std::size_t i = 0; i < r.state_blocks.size(); ++i)
     logger.debug("state block " + s.state_blocks[i].label + ": " + plugin_text(r.block_plugins[i]) + " " +

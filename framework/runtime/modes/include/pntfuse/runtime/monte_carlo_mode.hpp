@@ -26,6 +26,11 @@ struct MonteCarloRunTrace {
   Eigen::VectorXd nees;      // x̃ᵀ P⁺ x̃ on the range of P (scale-free; 0 when P = 0)
   Eigen::VectorXi nees_dof;  // rank of P (its chi-square degrees of freedom)
   std::vector<SensorCounts> counts;
+  // A diverged run stops at the first epoch that shows it; its later rows are NaN and it is
+  // left out of the ensemble statistics.
+  bool diverged = false;
+  double diverged_at_s = 0.0;
+  std::string divergence;  // why, e.g. "NEES 3.2e+07 for 15 dof"
   double ins_time_s = 0.0;     // IMU simulation + mechanization, wall time in the worker
   double filter_time_s = 0.0;  // everything else of the run
   double cpu_time_s = 0.0;     // CPU time of the whole run (the machine may be shared)
@@ -39,7 +44,18 @@ struct MonteCarloSettings {
   std::function<void(const MonteCarloRunTrace&)> on_run;
 };
 
-// Ensemble statistics over the runs 0 .. runs_completed−1 (epochs x N).
+// A run is diverged when its filter breaks down numerically or its error leaves the filter's
+// own covariance by far more than chance allows: NEES / dof above this at any epoch (a
+// consistent filter's NEES / dof is χ²_k / k, above 3 with probability < 1e-6 for k ≥ 10).
+inline constexpr double kDivergedNeesPerDof = 1e3;
+
+struct DivergedRun {
+  long run = 0;
+  double t_s = 0.0;
+  std::string reason;
+};
+
+// Ensemble statistics over the runs 0 .. runs_completed−1 that did not diverge (epochs x N).
 struct MonteCarloResult {
   std::vector<std::string> state_names;
   std::vector<double> t_s;
@@ -49,7 +65,9 @@ struct MonteCarloResult {
   Eigen::VectorXd nees_mean;  // per epoch, averaged over runs
   Eigen::VectorXi nees_dof;   // per epoch (run 0's; the same for every run in practice)
   long runs_requested = 0;
-  long runs_completed = 0;
+  long runs_completed = 0;         // including diverged runs
+  std::vector<DivergedRun> diverged;  // in run order
+  long runs_in_statistics() const { return runs_completed - static_cast<long>(diverged.size()); }
   int threads = 0;
   std::vector<SensorCounts> counts;  // totals over the completed runs
   double ins_time_s = 0.0;           // totals over the completed runs

@@ -35,8 +35,11 @@ struct TrajectoryOptions {
   std::optional<ConfigNode> node;    // the `trajectory` node, for error locations
 };
 
+// Closed loop by default: an error-state filter linearized about an uncorrected INS holds only
+// while the INS errors stay small, and a free-running INS leaves that region within about an
+// hour (its vertical channel grows like e^(t/570 s)); see docs/monte-carlo.md "Feedback".
 struct FeedbackOptions {
-  bool enabled = false;
+  bool enabled = true;
   double interval_s = 0.0;  // 0: feed back after every update epoch
 };
 
@@ -66,6 +69,7 @@ struct MonteCarloOptions {
   double imu_rate_hz = 100.0;
   long saved_runs = 20;  // per-run error traces written (runs/run_XXXX.csv)
   int threads = 0;       // 0: all cores; -j overrides
+  bool allow_divergence = false;  // diverged runs are excluded either way; false: exit 1 after writing
 };
 
 struct OutputOptions {
