@@ -3,10 +3,15 @@
 
 namespace pntfuse::cli {
 
+// Figure size limits: below them the panels do not fit; above, a figure is no longer a figure.
+constexpr int kMinWidthPx = 200;
+constexpr int kMinHeightPx = 150;
+constexpr int kMaxSidePx = 10000;
+
 const char* const kPlotOptionHelp =
     "  --format F        png (default) or svg\n"
-    "  --width PX        figure width in pixels (default 1200)\n"
-    "  --height PX       figure height in pixels (default 900)\n"
+    "  --width PX        figure width in pixels, 200 to 10000 (default 1200)\n"
+    "  --height PX       figure height in pixels, 150 to 10000 (default 900)\n"
     "  --no-html         figures only, no report.html\n";
 
 std::vector<OptionSpec> plot_option_specs() {
@@ -23,10 +28,8 @@ runtime::PlotOptions plot_options(const ParsedArgs& args) {
       throw UsageError(std::string("option --format: ") + e.what());
     }
   }
-  if (const auto w = args.last("--width")) options.width_px = non_negative_int("--width", *w);
-  if (const auto h = args.last("--height")) options.height_px = non_negative_int("--height", *h);
-  if (options.width_px < 200 || options.height_px < 150)
-    throw UsageError("figure size must be at least 200x150 pixels");
+  if (const auto w = args.last("--width")) options.width_px = int_in_range("--width", *w, kMinWidthPx, kMaxSidePx);
+  if (const auto h = args.last("--height")) options.height_px = int_in_range("--height", *h, kMinHeightPx, kMaxSidePx);
   options.write_html = !args.has("--no-html");
   return options;
 }

@@ -2,10 +2,13 @@
 #include "command.hpp"
 
 #include <pntfuse/runtime/modes.hpp>
+#include <pntfuse/runtime/output.hpp>
 #include <pntfuse/runtime/scenario.hpp>
 
 #include <atomic>
 #include <csignal>
+#include <cstdio>
+#include <optional>
 
 namespace pntfuse::cli {
 
@@ -14,14 +17,19 @@ namespace {
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_sigint(int) { g_interrupted.store(true); }
 
+// Exit code of a run stopped by SIGINT (128 + SIGINT, the shell convention), outputs written.
+constexpr int kInterrupted = 130;
+
 // While alive, SIGINT asks the run to stop (Monte Carlo writes the runs completed so far)
-// instead of killing the process; the previous handler is restored afterwards.
+// instead of killing the process; a second SIGINT kills it (SA_RESETHAND). The previous
+// handler is restored afterwards.
 class SigintGuard {
  public:
   SigintGuard() {
     g_interrupted.store(false);
     struct sigaction action {};
     action.sa_handler = on_sigint;
+    action.sa_flags = SA_RESETHAND;
     sigemptyset(&action.sa_mask);
     installed_ = sigaction(SIGINT, &action, &previous_) == 0;
   }
@@ -42,21 +50,48 @@ int run(const std::vector<std::string>& argv) {
   const std::string file = one_positional(args, "scenario file");
   Host host(args);
   const int jobs = args.last("-j") ? non_negative_int("-j", *args.last("-j")) : -1;  // -1: not given
+  const auto output_option = args.values.count("-o") ? std::optional(args.values.at("-o").back()) : std::nullopt;
+  if (output_option && output_option->empty())
+    throw UsageError("option -o expects an output directory, got an empty string");
 
   runtime::Scenario scenario = runtime::load_scenario(file, args.all("--set"));
+  runtime::check_input_files(scenario);
+  if (scenario.trajectory.duration_s)  // sizes from the scenario alone; plan_run checks again with the truth
+    runtime::check_scenario_sizes(scenario, *scenario.trajectory.duration_s);
   runtime::PluginLoader loader(host.logger);
   const runtime::ResolvedScenario resolved = runtime::resolve_scenario(std::move(scenario), loader, host.logger);
   runtime::log_scenario(resolved, host.logger);
 
   runtime::RunOptions options;
   // -o is relative to the working directory; output.dir (default out/<name>) to the scenario.
-  options.output_dir = args.last("-o") ? std::filesystem::path(*args.last("-o")) : resolved.scenario.output.dir;
+  options.output_dir = output_option ? std::filesystem::path(*output_option) : resolved.scenario.output.dir;
   options.threads = jobs >= 0 ? jobs : resolved.scenario.monte_carlo.threads;
   options.progress = host.level != LogLevel::error;
   options.logger = &host.logger;
   options.stop = &g_interrupted;
+  // The output location is bad input found before any computation, not a late I/O failure.
+  std::optional<runtime::OutputDirectory> out_dir;
+  try {
+    out_dir.emplace(options.output_dir);
+  } catch (const runtime::OutputPathError& e) {
+    if (output_option) throw UsageError(std::string("option -o: ") + e.what());
+    runtime::fail_at_output_dir(resolved.scenario, e.what());
+  }
   const SigintGuard guard;
-  runtime::run_scenario(resolved, options);
+  try {
+    runtime::run_scenario(resolved, options);
+  } catch (const std::exception& e) {
+    if (!g_interrupted.load()) throw;
+    std::fflush(stdout);
+    std::fprintf(stderr, "error: interrupted: %s\n", e.what());
+    return kInterrupted;
+  }
+  out_dir->keep();
+  if (g_interrupted.load()) {
+    host.logger.warn("interrupted (SIGINT): outputs written to " + options.output_dir.string() +
+                     " describe the part that was computed");
+    return kInterrupted;
+  }
   host.logger.debug("outputs written to " + options.output_dir.string());
   return 0;
 }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cerrno>
 #include <cstdlib>
 
 namespace pntfuse::cli {
@@ -96,12 +97,18 @@ std::string one_positional(const ParsedArgs& args, const std::string& what) {
   return args.positional.front();
 }
 
-int non_negative_int(const std::string& option, const std::string& text) {
+int int_in_range(const std::string& option, const std::string& text, int min, int max) {
   char* end = nullptr;
+  errno = 0;
   const long v = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || v < 0 || v > 4096)
-    throw UsageError("option " + option + " expects a non-negative integer, got '" + text + "'");
+  if (text.empty() || *end != '\0' || errno == ERANGE || v < min || v > max)
+    throw UsageError("option " + option + " expects an integer from " + std::to_string(min) + " to " +
+                     std::to_string(max) + ", got '" + text + "'");
   return static_cast<int>(v);
+}
+
+int non_negative_int(const std::string& option, const std::string& text) {
+  return int_in_range(option, text, 0, 4096);
 }
 
 Host::Host(const ParsedArgs& args)

@@ -60,7 +60,9 @@ struct ParsedArgs {
 ParsedArgs parse_args(const std::vector<std::string>& args, std::vector<OptionSpec> specs);
 // The single positional argument (e.g. the scenario file), else UsageError.
 std::string one_positional(const ParsedArgs& args, const std::string& what);
-// A non-negative integer option value, else UsageError.
+// An integer option value in [min, max], else UsageError stating that range.
+int int_in_range(const std::string& option, const std::string& text, int min, int max);
+// int_in_range(option, text, 0, 4096) (thread counts).
 int non_negative_int(const std::string& option, const std::string& text);
 
 // The host logger for this invocation (-v: debug, -q: errors only), shared with plugins.

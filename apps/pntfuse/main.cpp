@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <string>
+#include <vector>
 
 namespace {
 
@@ -39,19 +41,68 @@ void print_version() {
               EIGEN_MINOR_VERSION);
 }
 
-// One line, whatever the message contains.
-void print_error(std::string message) {
-  std::replace(message.begin(), message.end(), '\n', ' ');
-  std::fflush(stdout);
-  std::fprintf(stderr, "error: %s\n", message.c_str());
+// One line, whatever the message contains: control characters (newlines, escape sequences)
+// become spaces, and any quoted excerpt longer than kMaxQuoted characters is shortened, so a
+// 100k-character cell or a binary value cannot flood or drive the terminal.
+constexpr std::size_t kMaxQuoted = 200;
+
+std::string one_line(const std::string& message) {
+  std::string out;
+  out.reserve(std::min<std::size_t>(message.size(), 4096));
+  std::size_t quoted = 0;  // characters inside the current '...' so far
+  bool in_quote = false;
+  for (std::size_t i = 0; i < message.size(); ++i) {
+    char c = message[i];
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
+    if (c == '\'') {
+      in_quote = !in_quote;
+      quoted = 0;
+    } else if (in_quote && ++quoted > kMaxQuoted) {
+      const std::size_t close = message.find('\'', i);
+      const std::size_t end = close == std::string::npos ? message.size() : close;
+      out += "... (" + std::to_string(end - i + kMaxQuoted) + " characters)";
+      i = end - 1;
+      continue;
+    }
+    out += c;
+  }
+  if (out.size() > 4 * kMaxQuoted * 5) out = out.substr(0, 4 * kMaxQuoted * 5) + "...";
+  return out;
 }
 
-std::string closest_command(const std::string& name) {
-  for (const Command& c : commands()) {
-    const std::string candidate = c.name;
-    if (candidate.rfind(name.substr(0, 2), 0) == 0) return candidate;
+void print_error(const std::string& message) {
+  std::fflush(stdout);
+  std::fprintf(stderr, "error: %s\n", one_line(message).c_str());
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1] ? 1 : 0)});
+      diag = up;
+    }
   }
-  return "";
+  return row[b.size()];
+}
+
+// The command closest to `name` by edit distance (as for scenario keys), if close enough.
+std::string closest_command(const std::string& name) {
+  if (name.size() > 64) return "";
+  std::string best_name;
+  std::size_t best = std::max<std::size_t>(2, name.size() / 3) + 1;
+  for (const Command& c : commands()) {
+    const std::size_t d = edit_distance(name, c.name);
+    if (d < best) {
+      best = d;
+      best_name = c.name;
+    }
+  }
+  return best_name;
 }
 
 int dispatch(const std::vector<std::string>& args) {

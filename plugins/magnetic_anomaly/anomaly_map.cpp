@@ -41,7 +41,25 @@ std::vector<Token> split(const char* begin, const char* end) {
   return out;
 }
 
-std::string text(const Token& t) { return std::string(t.begin, t.end); }
+// A token as echoed in a message: at most 200 characters of it.
+std::string text(const Token& t) {
+  constexpr std::size_t kMaxEcho = 200;
+  const std::size_t n = static_cast<std::size_t>(t.end - t.begin);
+  if (n <= kMaxEcho) return std::string(t.begin, t.end);
+  std::size_t cut = kMaxEcho;
+  while (cut > 0 && (static_cast<unsigned char>(t.begin[cut]) & 0xC0) == 0x80) --cut;
+  return std::string(t.begin, t.begin + cut) + "... (" + std::to_string(n) + " characters)";
+}
+
+// The next blank-separated token of [p, end) (advancing p), or false at the end.
+bool next_token(const char*& p, const char* end, const char* line_begin, Token& token) {
+  while (p < end && is_blank(*p)) ++p;
+  if (p >= end) return false;
+  const char* start = p;
+  while (p < end && !is_blank(*p)) ++p;
+  token = {start, p, static_cast<int>(start - line_begin) + 1};
+  return true;
+}
 
 // std::from_chars (exact, no locale, no allocation): the Ottawa grid has 264,000 cells.
 bool parse_double(const Token& t, double& value) {
@@ -69,12 +87,22 @@ bool starts_like_number(const Token& t) {
 }  // namespace
 
 Grid read_esri_ascii(const std::filesystem::path& path) {
-  const Reader reader{path.string()};
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  // Only regular files: opening a FIFO would block until a writer comes.
+  if (st.type() == fs::file_type::directory) throw ConfigError(path.string(), "", "map file is a directory");
+  if (st.type() != fs::file_type::regular && st.type() != fs::file_type::not_found && !ec)
+    throw ConfigError(path.string(), "", "map file is not a regular file (a FIFO, socket or device?)");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path.string(), "", "cannot open map file");
+  if (!in) throw ConfigError(path.string(), "", "cannot open map file '" + path.string() + "'");
   std::ostringstream buffer;
   buffer << in.rdbuf();
-  const std::string content = buffer.str();
+  return parse_esri_ascii(buffer.str(), path.string());
+}
+
+Grid parse_esri_ascii(const std::string& content, const std::string& name) {
+  const Reader reader{name};
 
   static const std::array<const char*, 8> known = {"ncols",     "nrows",     "xllcorner", "xllcenter",
                                                    "yllcorner", "yllcenter", "cellsize",  "nodata_value"};
@@ -115,7 +143,10 @@ Grid read_esri_ascii(const std::filesystem::path& path) {
     if (header.count("nodata_value")) grid.nodata_value = header.at("nodata_value").first;
     if (static_cast<double>(grid.ncols) * grid.nrows > 2e8)
       reader.fail(header.at("ncols").second, 0, "ncols", "grid too large (ncols x nrows > 2e8 cells)");
-    grid.values_nT.reserve(static_cast<std::size_t>(grid.ncols) * grid.nrows);
+    // Reserve what the header declares only as far as the file can hold it (a value takes at
+    // least two characters): a tiny file declaring a huge grid must not allocate it.
+    grid.values_nT.reserve(std::min(static_cast<std::size_t>(grid.ncols) * static_cast<std::size_t>(grid.nrows),
+                                    content.size() / 2 + 1));
     in_header = false;
   };
 
@@ -126,10 +157,12 @@ Grid read_esri_ascii(const std::filesystem::path& path) {
     const char* begin = content.data() + pos;
     const char* end = content.data() + eol;
     pos = eol + 1;
-    const std::vector<Token> tokens = split(begin, end);
-    if (tokens.empty()) continue;
+    const char* p = begin;
+    Token first{};
+    if (!next_token(p, end, begin, first)) continue;
     last_nonblank_line = line_no;
-    if (in_header && !starts_like_number(tokens[0])) {
+    if (in_header && !starts_like_number(first)) {
+      const std::vector<Token> tokens = split(begin, end);
       std::string key = text(tokens[0]);
       std::transform(key.begin(), key.end(), key.begin(), [](unsigned char c) { return std::tolower(c); });
       if (std::find(known.begin(), known.end(), key) == known.end())
@@ -147,18 +180,25 @@ Grid read_esri_ascii(const std::filesystem::path& path) {
     const std::string row_key = "row " + std::to_string(data_rows + 1);
     if (data_rows == grid.nrows)
       reader.fail(line_no, 0, "nrows", "more data rows than nrows = " + std::to_string(grid.nrows));
-    if (static_cast<int>(tokens.size()) != grid.ncols)
-      reader.fail(line_no, 0, row_key, "expected ncols = " + std::to_string(grid.ncols) + " values, got " +
-                                           std::to_string(tokens.size()));
-    for (const Token& t : tokens) {
+    // Values streamed one by one: a line is never split into a token list first.
+    int count = 0;
+    for (Token t = first;; ) {
+      if (++count > grid.ncols)
+        reader.fail(line_no, t.column, row_key, "expected ncols = " + std::to_string(grid.ncols) +
+                                                    " values, got more");
       double value = 0.0;
       if (!parse_double(t, value))
         reader.fail(line_no, t.column, row_key, "expected a number (nT), got '" + text(t) + "'");
       if (grid.nodata_value && value == *grid.nodata_value) value = std::nan("");
       grid.values_nT.push_back(value);
+      if (!next_token(p, end, begin, t)) break;
     }
+    if (count != grid.ncols)
+      reader.fail(line_no, 0, row_key, "expected ncols = " + std::to_string(grid.ncols) + " values, got " +
+                                           std::to_string(count));
     ++data_rows;
   }
+  last_nonblank_line = std::max(last_nonblank_line, 1);
   if (in_header) reader.fail(last_nonblank_line, 0, "nrows", "no data rows after the header");
   if (data_rows != grid.nrows)
     reader.fail(last_nonblank_line, 0, "nrows", "expected nrows = " + std::to_string(grid.nrows) + " data rows, got " +

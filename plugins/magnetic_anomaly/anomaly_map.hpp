@@ -31,7 +31,11 @@ struct Grid {
 };
 
 // Reads a grid; any malformed input throws pntfuse::ConfigError naming the file and line.
+// Only regular files are read (a FIFO is refused); a header declaring more cells than the file
+// can hold allocates no more than the file's size implies.
 Grid read_esri_ascii(const std::filesystem::path& file);
+// The same from the file's text in memory; `name` stands for the file in messages (fuzzing).
+Grid parse_esri_ascii(const std::string& content, const std::string& name);
 // Writes with round-trip precision (%.17g), to a temporary name then renamed into place.
 // NaN cells need a nodata_value (std::invalid_argument otherwise).
 void write_esri_ascii(const Grid& grid, const std::filesystem::path& file);

@@ -160,7 +160,12 @@ TEST(Cli, ValidateChecksTheTruthFile) {
   dir.write("s.yaml", scenario());
   const auto missing = run_command(kBinary, "validate s.yaml", dir.path());
   EXPECT_EQ(missing.exit_code, 2);
-  EXPECT_EQ(missing.err_lines_starting("error: truth.csv").size(), 1u) << missing.err;
+  // The scenario's line and key, and the resolved path.
+  EXPECT_EQ(missing.err_lines_starting("error: s.yaml:4:3: trajectory.file: cannot open truth trajectory file '" +
+                                       (dir.path() / "truth.csv").string() + "': No such file or directory")
+                .size(),
+            1u)
+      << missing.err;
   dir.write("truth.csv", pntfuse::test::stationary_truth_csv());
   const auto too_long = run_command(kBinary, "validate s.yaml --set trajectory.duration=500", dir.path());
   EXPECT_EQ(too_long.exit_code, 2);
@@ -216,6 +221,56 @@ TEST(Cli, RunWritesOutputsAtomically) {
   const auto d = run_command(kBinary, "run -q s.yaml", dir.path());
   ASSERT_EQ(d.exit_code, 0) << d.err;
   EXPECT_TRUE(fs::exists(dir.path() / "out" / "cli" / "covariance.csv"));
+}
+
+TEST(Cli, CommandSuggestionsAndOptionRangesSayTheRealRule) {
+  pntfuse::test::TempDir dir;
+  const auto plto = run_command(kBinary, "plto", dir.path());
+  EXPECT_EQ(plto.exit_code, 2);
+  EXPECT_NE(plto.err.find("unknown command 'plto' (did you mean 'plot'?)"), std::string::npos) << plto.err;
+  const auto width = run_command(kBinary, "plot . --width 20000", dir.path());
+  EXPECT_EQ(width.exit_code, 2);
+  EXPECT_NE(width.err.find("option --width expects an integer from 200 to 10000, got '20000'"), std::string::npos)
+      << width.err;
+}
+
+TEST(Cli, UnusableOutputLocationIsBadInputBeforeAnyComputation) {
+  pntfuse::test::TempDir dir;
+  dir.write("truth.csv", pntfuse::test::stationary_truth_csv());
+  dir.write("s.yaml", scenario());
+  dir.write("file", "not a directory\n");
+  const auto empty = run_command(kBinary, "run s.yaml -o ''", dir.path());
+  EXPECT_EQ(empty.exit_code, 2);
+  EXPECT_EQ(empty.err_lines_starting("error: option -o expects an output directory").size(), 1u) << empty.err;
+  const auto below = run_command(kBinary, "run s.yaml -o file/out", dir.path());
+  EXPECT_EQ(below.exit_code, 2);
+  EXPECT_EQ(below.err_lines_starting("error: option -o: cannot use output directory file/out (file): not a directory")
+                .size(),
+            1u)
+      << below.err;
+  const auto key = run_command(kBinary, "run s.yaml --set output.dir=file/x", dir.path());
+  EXPECT_EQ(key.exit_code, 2);
+  EXPECT_EQ(key.err_lines_starting("error: --set: output.dir: cannot use output directory").size(), 1u) << key.err;
+  // A name is not a path: the default directory stays under out/ beside the scenario.
+  const auto escape = run_command(kBinary, "run -q s.yaml --set name=../../escape --set output.plots=false", dir.path());
+  EXPECT_EQ(escape.exit_code, 0) << escape.err;
+  EXPECT_TRUE(fs::exists(dir.path() / "out" / "___.._escape" / "summary.json"));
+  EXPECT_FALSE(fs::exists(dir.path().parent_path().parent_path() / "escape"));
+  // A label quoted on the command line stays a string in summary.json.
+  const auto quoted = run_command(kBinary, "run -q s.yaml -o q --set 'measurements[0].label=\"1e3\"' --set output.plots=false",
+                                  dir.path());
+  EXPECT_EQ(quoted.exit_code, 0) << quoted.err;
+  const std::string summary = pntfuse::test::read_text(dir.path() / "q" / "summary.json");
+  EXPECT_NE(summary.find("\"label\": \"1e3\""), std::string::npos) << summary;
+}
+
+TEST(Cli, ForcedProgressToAFileHasNoControlCharacters) {
+  pntfuse::test::TempDir dir;
+  dir.write("truth.csv", pntfuse::test::stationary_truth_csv());
+  dir.write("s.yaml", scenario());
+  const auto r = run_command(kBinary, "run s.yaml -o o --set output.plots=false", dir.path(), "PNTFUSE_PROGRESS=1");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err.find_first_of("\r\x1b"), std::string::npos) << r.err;
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <pntfuse/runtime/output.hpp>
 #include <pntfuse/runtime/progress.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <thread>
@@ -114,8 +115,25 @@ TEST(Progress, DrawsOnlyWhenEnabledAndAfterASecond) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1100));
     p.advance(1);
   }
-  EXPECT_EQ(slow.str().rfind("\rslow  50%  2/4", 0), 0u) << slow.str();
+  // Not a terminal: plain lines, no '\r' or escape sequences, and the final state once.
+  EXPECT_EQ(slow.str().rfind("slow  50%  2/4", 0), 0u) << slow.str();
   EXPECT_EQ(slow.str().back(), '\n');
+  const std::string slow_log = slow.str();
+  EXPECT_EQ(slow_log.find_first_of("\r\x1b"), std::string::npos) << slow_log;
+  EXPECT_EQ(std::count(slow_log.begin(), slow_log.end(), '\n'), 1) << slow_log;
+
+  std::ostringstream done;
+  {
+    Progress p(4, "done", true, &done);
+    p.advance(1);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+    p.advance(1);  // drawn: 2/4
+    p.advance(2);  // within 10 s of that line: not drawn until finish
+  }
+  const std::string log = done.str();
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 2) << log;
+  EXPECT_NE(log.find("done 100%  4/4"), std::string::npos) << log;
+  EXPECT_EQ(log.find_first_of("\r\x1b"), std::string::npos) << log;
 
   set_progress_policy(ProgressPolicy::never);
   std::ostringstream off;

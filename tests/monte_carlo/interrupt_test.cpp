@@ -1,6 +1,6 @@
 // Ctrl-C on the real binary (label e2e): workers finish their current run, no new run starts,
 // the statistics of the completed runs are written under their final names, summary.json says
-// "partial": true, the exit code is 0.
+// "partial": true, the exit code is 130 (128 + SIGINT).
 #include "mc_test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -49,7 +49,7 @@ TEST(MonteCarloInterrupt, SigintWritesPartialStatistics) {
   int status = 0;
   ASSERT_EQ(waitpid(pid, &status, 0), pid);
   ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_EQ(WEXITSTATUS(status), 130);
 
   const std::string summary = slurp(dir / "summary.json");
   EXPECT_NE(summary.find("\"partial\": true"), std::string::npos) << summary;

@@ -3,6 +3,8 @@
 // (configure, unknown block, unknown keys) through resolve_scenario with the test plugins.
 #include "../loader/test_util.hpp"
 
+#include <sys/stat.h>
+
 #include <pntfuse/runtime/scenario.hpp>
 
 namespace {
@@ -265,7 +267,10 @@ TEST(Scenario, SetRejectsPathsThatDoNotExist) {
       {"measurements[2].interval=1", "measurements[2].interval: no element [2] in 'measurements' (it has 1)"},
       {"trajectry.file=x", "trajectry.file: no key 'trajectry' in the top level of " + file.string() +
                                " (did you mean 'trajectory'?)"},
-      {"output.dir=x", "output.dir: no key 'output' in the top level"},
+      {"outptu.dir=x", "outptu.dir: no key 'outptu' in the top level of " + file.string() +
+                           " (did you mean 'output'?)"},
+      {"measurements[99999999999999999999].sigma=1",
+       "measurements[99999999999999999999].sigma: malformed key path: index '99999999999999999999' is too large"},
       {"propagation.dt.x=1", "propagation.dt.x: 'x': 'propagation.dt' is not a map"},
       {"state_blocks.plugin=x", "state_blocks.plugin: 'plugin': 'state_blocks' is not a map"},
       {"monte_carlo[0]=1", "monte_carlo[0]: [0]: 'monte_carlo' is not a list"},
@@ -277,6 +282,92 @@ TEST(Scenario, SetRejectsPathsThatDoNotExist) {
     EXPECT_EQ(f.where, "--set") << override_text;
     EXPECT_EQ(f.what.rfind("--set: " + message, 0), 0u) << override_text << ": " << f.what;
   }
+}
+
+TEST(Scenario, SetAddsSectionsTheSchemaKnowsAndKeepsQuotedStrings) {
+  pntfuse::test::TempDir dir;
+  const fs::path file = dir.write("s.yaml", kBase.substr(0, kBase.find("monte_carlo:")));
+  ASSERT_EQ(load_scenario(file).monte_carlo.runs, 100);
+  const Scenario s = load_scenario(file, {"monte_carlo.runs=40", "output.plots=false", "fusion.feedback.enabled=true",
+                                          "measurements[0].label=\"1e3\""});
+  EXPECT_EQ(s.monte_carlo.runs, 40);
+  EXPECT_FALSE(s.output.plots);
+  EXPECT_TRUE(s.fusion.feedback.enabled);
+  EXPECT_EQ(s.measurements[0].label, "1e3");
+  // A bad value that only --set gave is reported as coming from --set.
+  const Failure f = failure_of([&] { load_scenario(file, {"monte_carlo.runs=0"}); });
+  EXPECT_EQ(f.where, "--set") << f.what;
+  EXPECT_EQ(f.key, "monte_carlo.runs");
+}
+
+TEST(Scenario, HostileDocumentsAreRefusedWithALocation) {
+  pntfuse::test::TempDir dir;
+  const auto error_of = [&](const std::string& text) {
+    const fs::path file = dir.write("h.yaml", text);
+    return failure_of([&] { load_scenario(file); });
+  };
+  // A misspelt required key is reported at its own line, with the suggestion.
+  const Failure typo = error_of(with_line(kBase, 2, "trajectroy:"));
+  EXPECT_EQ(typo.where, (dir.path() / "h.yaml").string() + ":2:1");
+  EXPECT_EQ(typo.key, "trajectroy");
+  EXPECT_NE(typo.what.find("did you mean 'trajectory'?"), std::string::npos) << typo.what;
+  EXPECT_NE(error_of(with_line(kBase, 7, "state_blcks:")).what.find("did you mean 'state_blocks'?"), std::string::npos);
+  // Top level not a map, empty, a second document.
+  EXPECT_NE(error_of("- a\n- b\n").what.find(":1:1: expected a map of scenario keys (see docs/scenario.md), got a list"),
+            std::string::npos);
+  EXPECT_NE(error_of("42\n").what.find(":1:1: expected a map of scenario keys (see docs/scenario.md), got a scalar"),
+            std::string::npos);
+  EXPECT_NE(error_of("").what.find("h.yaml:1: empty scenario"), std::string::npos);
+  EXPECT_NE(error_of(kBase + "---\nname: two\n").what.find(":18:1: a second YAML document"), std::string::npos)
+      << error_of(kBase + "---\nname: two\n").what;
+  // A billion-laughs alias bomb is refused by its expanded size, at once.
+  std::string bomb = "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i < 10; ++i)
+    bomb += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [*a" + std::to_string(i - 1) + ", *a" +
+            std::to_string(i - 1) + ", *a" + std::to_string(i - 1) + ", *a" + std::to_string(i - 1) + ", *a" +
+            std::to_string(i - 1) + ", *a" + std::to_string(i - 1) + ", *a" + std::to_string(i - 1) + ", *a" +
+            std::to_string(i - 1) + ", *a" + std::to_string(i - 1) + ", *a" + std::to_string(i - 1) + "]\n";
+  EXPECT_NE(error_of(bomb).what.find("expands to more than 1000000 nodes"), std::string::npos) << error_of(bomb).what;
+  EXPECT_NE(error_of(std::string(2000, '[') + std::string(2000, ']')).what.find("nested too deeply"), std::string::npos);
+  // A name is not a path: the default output directory stays below out/.
+  const fs::path escape = dir.write("e.yaml", with_line(kBase, 1, "name: ../../../escape"));
+  const Scenario e = load_scenario(escape);
+  EXPECT_EQ(e.name, "../../../escape");
+  EXPECT_EQ(e.output.dir.parent_path(), dir.path() / "out");
+  EXPECT_EQ(e.output.dir.filename().string().find('/'), std::string::npos);
+  EXPECT_NE(e.output.dir.filename().string().front(), '.');
+  EXPECT_NE(error_of(with_line(kBase, 1, "name: \"a\\x01b\"")).what.find("printable UTF-8"), std::string::npos);
+  EXPECT_NE(error_of(with_line(kBase, 1, "name: \"\xff\xfe\"")).where.find("h.yaml"), std::string::npos);
+  EXPECT_NE(error_of(kBase + "output: {dir: ''}\n").what.find("output.dir: expected an output directory"),
+            std::string::npos);
+  // Not a regular file.
+  EXPECT_NE(failure_of([&] { load_scenario(dir.path()); }).what.find("is a directory"), std::string::npos);
+  const fs::path fifo = dir.path() / "fifo.yaml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_NE(failure_of([&] { load_scenario(fifo); }).what.find("not a regular file"), std::string::npos);
+}
+
+TEST(Scenario, SizesImpliedByTheScenarioAreBoundedAtTheirKey) {
+  pntfuse::test::TempDir dir;
+  const fs::path file = dir.write("s.yaml", kBase);
+  const auto sizes_error = [&](const std::vector<std::string>& sets, double length_s) {
+    const Scenario s = load_scenario(file, sets);
+    return failure_of([&] { check_scenario_sizes(s, length_s); });
+  };
+  EXPECT_EQ(sizes_error({}, 100).where, "<no error>");
+  const Failure dt = sizes_error({"propagation.dt=1e-9"}, 100);
+  EXPECT_EQ(dt.where, file.string() + ":6:3");
+  EXPECT_EQ(dt.key, "propagation.dt");
+  EXPECT_NE(dt.what.find("implies 1e+11 propagation epochs over the 100 s run"), std::string::npos) << dt.what;
+  const Failure interval = sizes_error({"measurements[0].interval=1e-9"}, 100);
+  EXPECT_EQ(interval.where, file.string() + ":13:5");
+  EXPECT_NE(interval.what.find("updates of 'baro'"), std::string::npos) << interval.what;
+  const Failure runs = sizes_error({"mode=monte_carlo", "monte_carlo.runs=1000000000000"}, 100);
+  EXPECT_EQ(runs.where, file.string() + ":16:3");
+  EXPECT_EQ(runs.key, "monte_carlo.runs");
+  const Failure imu = sizes_error({"mode=monte_carlo", "monte_carlo.imu_rate=1e9"}, 100);
+  EXPECT_EQ(imu.key, "monte_carlo.imu_rate");
+  EXPECT_NE(imu.what.find("implies 1e+11 IMU samples"), std::string::npos) << imu.what;
 }
 
 // Plugin-level validation through resolve_scenario with the loader's test plugins.

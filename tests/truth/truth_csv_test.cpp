@@ -1,5 +1,7 @@
 // Truth CSV ingestion: validation errors with file:line, the seed layout through a column
 // mapping, configuration helpers, real reference data, and load speed.
+#include <sys/stat.h>
+
 #include <pntfuse/config.hpp>
 #include <pntfuse/earth.hpp>
 #include <pntfuse/runtime/trajectory.hpp>
@@ -76,12 +78,12 @@ TEST(TruthCsv, BadFilesGiveRowNumberedErrors) {
   EXPECT_EQ(load_error("long.csv", ok + "2,45.0,-75.0,400,1,0,0,0,0,0,7\n"),
             tmp("long.csv") + ":4: long row: 11 cells, the header has 10");
   EXPECT_EQ(load_error("empty.csv", ""),
-            tmp("empty.csv") + ": empty file: expected a header row naming the columns t, lat_deg, "
+            tmp("empty.csv") + ":1: empty file: expected a header row naming the columns t, lat_deg, "
                                "lon_deg, alt_m, vn, ve, vd, roll_deg, pitch_deg, yaw_deg");
   EXPECT_EQ(load_error("header_only.csv", kHeader),
-            tmp("header_only.csv") + ": too few rows: a truth trajectory needs at least 2 data rows, found 0");
+            tmp("header_only.csv") + ":1: too few rows: a truth trajectory needs at least 2 data rows, found 0");
   EXPECT_EQ(load_error("one_row.csv", kHeader + row(0) + "\n\n"),
-            tmp("one_row.csv") + ": too few rows: a truth trajectory needs at least 2 data rows, found 1");
+            tmp("one_row.csv") + ":4: too few rows: a truth trajectory needs at least 2 data rows, found 1");
   EXPECT_EQ(load_error("missing.csv", "t,lat_deg,lon_deg,alt_m,vn,ve,roll_deg,pitch_deg,yaw_deg\n0,1,2,3,4,5,6,7,8\n"),
             tmp("missing.csv") + ":1: vd: missing column 'vd'; the header has: t, lat_deg, lon_deg, "
                                  "alt_m, vn, ve, roll_deg, pitch_deg, yaw_deg");
@@ -94,8 +96,26 @@ TEST(TruthCsv, BadFilesGiveRowNumberedErrors) {
     Trajectory::load_csv("/nonexistent/truth.csv");
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_EQ(std::string(e.what()), "/nonexistent/truth.csv: cannot open truth trajectory file");
+    EXPECT_EQ(std::string(e.what()),
+              "/nonexistent/truth.csv: cannot open truth trajectory file '/nonexistent/truth.csv': "
+              "No such file or directory");
   }
+  // A 100k-character cell is echoed as its first 200 characters and its length.
+  const std::string huge(100000, 'x');
+  const std::string long_cell = load_error("huge.csv", ok + "2,45.0,-75.0,400," + huge + ",0,0,0,0,0\n");
+  EXPECT_LT(long_cell.size(), 400u) << long_cell.substr(0, 400);
+  EXPECT_NE(long_cell.find("... (100000 characters)"), std::string::npos) << long_cell.substr(0, 400);
+  // A FIFO is refused at once (opening it would block until a writer comes).
+  const std::string fifo = tmp("fifo.csv");
+  std::filesystem::remove(fifo);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  try {
+    Trajectory::load_csv(fifo);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("is not a regular file"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(fifo);
 }
 
 TEST(TruthCsv, ColumnsByNameInAnyOrderExtraColumnsIgnored) {

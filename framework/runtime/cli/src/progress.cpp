@@ -13,7 +13,8 @@ namespace {
 std::atomic<ProgressPolicy> g_policy{ProgressPolicy::when_tty};
 
 constexpr long long kFirstDrawNs = 1'000'000'000;  // nothing for work shorter than a second
-constexpr long long kRedrawNs = 200'000'000;       // at most 5 redraws per second
+constexpr long long kRedrawNs = 200'000'000;       // at most 5 redraws per second (terminal)
+constexpr long long kLogLineNs = 10'000'000'000;   // not a terminal: one line per 10 s
 
 std::string clock_text(double seconds) {
   const long s = std::lround(seconds);
@@ -37,9 +38,9 @@ Progress::Progress(std::size_t total, std::string label, bool enabled, std::ostr
       start_(Clock::now()),
       next_draw_ns_(kFirstDrawNs) {
   const ProgressPolicy policy = progress_policy();
-  const bool tty = out == nullptr && ::isatty(STDERR_FILENO) == 1;
+  terminal_ = out == nullptr && ::isatty(STDERR_FILENO) == 1;
   active_ = enabled && total_ > 0 &&
-            (policy == ProgressPolicy::always || (policy == ProgressPolicy::when_tty && tty));
+            (policy == ProgressPolicy::always || (policy == ProgressPolicy::when_tty && terminal_));
 }
 
 Progress::~Progress() { finish(); }
@@ -59,10 +60,16 @@ std::string Progress::render(const std::string& label, std::size_t done, std::si
   return line;
 }
 
+// A terminal gets one line redrawn in place ('\r', erase to end of line); anything else (a log
+// file, a pipe) gets plain lines, no control sequences.
 void Progress::draw(std::size_t done) {
   const double elapsed_s = std::chrono::duration<double>(Clock::now() - start_).count();
-  *out_ << '\r' << render(label_, done, total_, elapsed_s) << "\x1b[K" << std::flush;
+  if (terminal_)
+    *out_ << '\r' << render(label_, done, total_, elapsed_s) << "\x1b[K" << std::flush;
+  else
+    *out_ << render(label_, done, total_, elapsed_s) << '\n' << std::flush;
   drawn_ = true;
+  drawn_done_ = done;
 }
 
 void Progress::advance(std::size_t n) {
@@ -71,7 +78,9 @@ void Progress::advance(std::size_t n) {
   const long long now_ns =
       std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start_).count();
   long long next = next_draw_ns_.load();
-  if (now_ns < next || !next_draw_ns_.compare_exchange_strong(next, now_ns + kRedrawNs)) return;
+  if (now_ns < next ||
+      !next_draw_ns_.compare_exchange_strong(next, now_ns + (terminal_ ? kRedrawNs : kLogLineNs)))
+    return;
   std::unique_lock<std::mutex> lock(draw_mutex_, std::try_to_lock);
   if (lock && !finished_) draw(std::min(done, total_));
 }
@@ -81,8 +90,13 @@ void Progress::finish() {
   if (finished_) return;
   finished_ = true;
   if (!active_ || !drawn_) return;
-  draw(std::min(done_.load(), total_));
-  *out_ << '\n' << std::flush;
+  const std::size_t done = std::min(done_.load(), total_);
+  if (terminal_) {
+    draw(done);
+    *out_ << '\n' << std::flush;
+  } else if (done != drawn_done_) {
+    draw(done);  // the final count, unless the last line already showed it
+  }
 }
 
 }  // namespace pntfuse::runtime

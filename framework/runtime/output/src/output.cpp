@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <cerrno>
 #include <charconv>
+#include <cstdio>
 #include <cmath>
 #include <stdexcept>
 #include <system_error>
@@ -42,6 +44,48 @@ void AtomicFile::commit() {
     throw std::runtime_error("cannot rename " + temp_path_.string() + " to " +
                              final_path_.string() + ": " + ec.message());
   committed_ = true;
+}
+
+OutputDirectory::OutputDirectory(fs::path dir) : dir_(std::move(dir)) {
+  if (dir_.empty()) throw OutputPathError("expected an output directory, got an empty path");
+  const auto fail = [&](const fs::path& at, const std::string& why) {
+    throw OutputPathError("cannot use output directory " + dir_.string() +
+                          (at == dir_ ? "" : " (" + at.string() + ")") + ": " + why);
+  };
+  // Walk up to the first existing ancestor, then create the missing ones from the top down.
+  std::vector<fs::path> missing;
+  fs::path p = dir_.lexically_normal();
+  if (p.has_filename() == false && p.has_parent_path()) p = p.parent_path();  // trailing '/'
+  std::error_code ec;
+  while (!p.empty()) {
+    const fs::file_status st = fs::status(p, ec);
+    if (st.type() == fs::file_type::not_found) {
+      missing.push_back(p);
+      p = p.parent_path();
+      continue;
+    }
+    if (ec) fail(p, ec.message());
+    if (st.type() != fs::file_type::directory)
+      fail(p, p == dir_.lexically_normal() ? "it exists and is not a directory" : "not a directory");
+    break;
+  }
+  for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
+    if (!fs::create_directory(*it, ec) && ec) fail(*it, "cannot create it: " + ec.message());
+    created_.push_back(*it);
+  }
+  // Permission bits say little for root or on a read-only mount: try it.
+  const fs::path probe = dir_ / (".pntfuse-probe-" + std::to_string(::getpid()));
+  std::FILE* f = std::fopen(probe.c_str(), "wb");
+  if (!f) fail(dir_, "cannot create a file in it: " + std::error_code(errno, std::generic_category()).message());
+  std::fclose(f);
+  fs::remove(probe, ec);
+}
+
+OutputDirectory::~OutputDirectory() {
+  if (keep_) return;
+  std::error_code ec;
+  for (auto it = created_.rbegin(); it != created_.rend(); ++it)
+    if (fs::is_empty(*it, ec) && !ec) fs::remove(*it, ec);
 }
 
 namespace {

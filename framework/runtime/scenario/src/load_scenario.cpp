@@ -4,9 +4,17 @@
 
 #include "config_impl.hpp"
 
+#include <yaml-cpp/depthguard.h>
+
+#include <unistd.h>
+
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cmath>
 #include <fstream>
+#include <functional>
+#include <system_error>
 #include <map>
 #include <sstream>
 
@@ -138,27 +146,174 @@ void check_unique_labels(const Scenario& s) {
   for (const MeasurementEntry& m : s.measurements) check(m.label, m.node);
 }
 
+// Limits of a scenario document: far above any real study, low enough that a hostile file
+// (a YAML alias bomb, a 1 GB file) fails at once with a located error instead of eating memory.
+constexpr std::uintmax_t kMaxScenarioBytes = 16u << 20;  // 16 MiB
+constexpr std::size_t kMaxDocumentNodes = 1'000'000;     // after alias expansion
+constexpr std::uintmax_t kMaxTruthBytes = 4ull << 30;    // 4 GiB of truth CSV
+
+// Counts the nodes of `node` as a reader sees them (an alias counts again at every use) and
+// throws at the node where the count passes kMaxDocumentNodes; bounded by that count, so a
+// "billion laughs" document or an alias cycle is refused in milliseconds.
+void count_nodes(const YAML::Node& node, const std::string& file, std::size_t& count) {
+  if (++count > kMaxDocumentNodes)
+    throw ConfigError(detail::mark_text(file, node.Mark()), "",
+                      "the document expands to more than " + std::to_string(kMaxDocumentNodes) +
+                          " nodes (YAML aliases repeating anchors?); a scenario is far smaller");
+  if (node.IsMap()) {
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      count_nodes(it->first, file, count);
+      count_nodes(it->second, file, count);
+    }
+  } else if (node.IsSequence()) {
+    for (auto it = node.begin(); it != node.end(); ++it) count_nodes(*it, file, count);
+  }
+}
+
+std::string errno_text(int error) { return std::error_code(error, std::generic_category()).message(); }
+
+// A regular file only: a FIFO would block forever, a directory or device is no scenario.
+void require_regular_file(const fs::path& given, const std::string& what, std::uintmax_t max_bytes,
+                          const std::function<void(const std::string&)>& fail) {
+  std::error_code ec;
+  const fs::path file = fs::absolute(given, ec).lexically_normal();  // the path as resolved
+  const fs::file_status st = fs::status(file, ec);
+  if (st.type() == fs::file_type::not_found) fail("cannot open " + what + " '" + file.string() + "': " + errno_text(ENOENT));
+  if (ec) fail("cannot open " + what + " '" + file.string() + "': " + ec.message());
+  if (st.type() == fs::file_type::directory) fail(what + " '" + file.string() + "' is a directory, not a file");
+  if (st.type() != fs::file_type::regular)
+    fail(what + " '" + file.string() + "' is not a regular file (a FIFO, socket or device?)");
+  const std::uintmax_t size = fs::file_size(file, ec);
+  if (!ec && size > max_bytes)
+    fail(what + " '" + file.string() + "' has " + std::to_string(size) + " bytes, more than the limit of " +
+         std::to_string(max_bytes));
+  if (::access(file.c_str(), R_OK) != 0) fail("cannot open " + what + " '" + file.string() + "': " + errno_text(errno));
+}
+
 YAML::Node read_document(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw ConfigError(file.string(), "", "cannot open scenario file");
+  require_regular_file(file, "scenario file", kMaxScenarioBytes,
+                       [&](const std::string& why) { throw ConfigError(file.string(), "", why); });
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw ConfigError(file.string(), "", "cannot open scenario file: " + errno_text(errno));
   std::ostringstream text;
   text << in.rdbuf();
-  YAML::Node root;
+  return detail::parse_scenario_document(text.str(), file.string());
+}
+
+}  // namespace
+
+YAML::Node detail::parse_scenario_document(const std::string& text, const std::string& file) {
+  std::vector<YAML::Node> documents;
   try {
-    root = YAML::Load(text.str());
+    documents = YAML::LoadAll(text);
+  } catch (const YAML::DeepRecursion& e) {
+    throw ConfigError(detail::mark_text(file, e.mark), "", "nested too deeply (more than 500 levels of lists or maps)");
   } catch (const YAML::Exception& e) {
-    throw ConfigError(detail::mark_text(file.string(), e.mark), "", e.msg);
+    throw ConfigError(detail::mark_text(file, e.mark), "", e.msg);
   }
-  if (!root.IsMap()) throw ConfigError(file.string(), "", "expected a map of scenario keys (see docs/scenario.md)");
-  detail::reject_duplicate_keys(root, file.string());
+  if (documents.empty() || documents.front().IsNull())
+    throw ConfigError(file + ":1", "", "empty scenario: expected a map of scenario keys (see docs/scenario.md)");
+  if (documents.size() > 1)
+    throw ConfigError(documents[1].Mark().is_null() ? file : detail::mark_text(file, documents[1].Mark()), "",
+                      "a second YAML document ('---'): a scenario file holds exactly one");
+  YAML::Node root = documents.front();
+  if (!root.IsMap())
+    throw ConfigError(detail::mark_text(file, root.Mark()), "",
+                      std::string("expected a map of scenario keys (see docs/scenario.md), got a ") +
+                          (root.IsSequence() ? "list" : "scalar"));
+  std::size_t count = 0;
+  count_nodes(root, file, count);
+  detail::reject_duplicate_keys(root, file);
   return root;
+}
+
+namespace {
+
+// A required top-level key that is missing: if an unknown key is a misspelling of it, the error
+// is at that key's line ("trajectroy: unknown key (did you mean 'trajectory'?)").
+void require_top_level(const ConfigNode& root, const std::string& key, const std::string& expected) {
+  if (root.has(key)) return;
+  const YAML::Node& yaml = root.impl().node;
+  for (auto it = yaml.begin(); it != yaml.end(); ++it) {
+    const std::string candidate = it->first.Scalar();
+    if (candidate != key && detail::closest_word(candidate, {key}) == key)
+      throw ConfigError(detail::mark_text(root.impl().file, it->first.Mark()), candidate,
+                        "unknown key (did you mean '" + key + "'?); '" + key + "' is required");
+  }
+  root.fail(key, "missing required key (" + expected + ")");
+}
+
+// Valid UTF-8 without control characters: names end up in JSON, CSV headers and file names.
+bool printable_utf8(const std::string& text) {
+  for (std::size_t i = 0; i < text.size();) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c < 0x80) {
+      if (c < 0x20 || c == 0x7f) return false;
+      ++i;
+      continue;
+    }
+    const std::size_t extra = (c >> 5) == 0x6 ? 1 : (c >> 4) == 0xe ? 2 : (c >> 3) == 0x1e ? 3 : 0;
+    if (extra == 0 || c < 0xc2 || c > 0xf4 || i + extra >= text.size()) return false;
+    for (std::size_t k = 1; k <= extra; ++k)
+      if ((static_cast<unsigned char>(text[i + k]) & 0xc0) != 0x80) return false;
+    i += 1 + extra;
+  }
+  return true;
+}
+
+// A scenario name as a directory name (out/<name>): a name is not a path. Path separators,
+// control characters and leading dots become '_' ("../../x" -> "___.._x"), so the default
+// output directory is always a new child of out/.
+std::string directory_name(const std::string& name) {
+  std::string out;
+  for (const char c : name) out += (c == '/' || c == '\\' || static_cast<unsigned char>(c) < 0x20 || c == 0x7f) ? '_' : c;
+  for (char& c : out) {
+    if (c != '.') break;
+    c = '_';
+  }
+  if (out.size() > 200) {
+    std::size_t cut = 200;
+    while (cut > 0 && (static_cast<unsigned char>(out[cut]) & 0xC0) == 0x80) --cut;
+    out.resize(cut);
+  }
+  return out;
+}
+
+
+Scenario read_scenario(const YAML::Node& yaml, const fs::path& file);
+
+Scenario finish_loading(YAML::Node yaml, const fs::path& file, const std::vector<std::string>& overrides) {
+  for (const std::string& o : overrides) detail::apply_override(yaml, o, file.string());
+  if (!overrides.empty()) {
+    std::size_t count = 0;  // --set values are YAML too
+    count_nodes(yaml, "--set", count);
+  }
+  try {
+    return read_scenario(yaml, file);
+  } catch (const ConfigError& e) {
+    // A value that --set added has no line in the file: say where it came from.
+    if (overrides.empty() || e.where() != file.string()) throw;
+    const std::string what = e.what();
+    const std::size_t prefix = e.where().size() + (e.key().empty() ? 0 : 2 + e.key().size()) + 2;
+    throw ConfigError("--set", e.key(), what.size() > prefix ? what.substr(prefix) : what);
+  }
 }
 
 }  // namespace
 
 Scenario load_scenario(const fs::path& file, const std::vector<std::string>& overrides) {
-  YAML::Node yaml = read_document(file);
-  for (const std::string& o : overrides) detail::apply_override(yaml, o, file.string());
+  return finish_loading(read_document(file), file, overrides);
+}
+
+Scenario load_scenario_text(const std::string& text, const fs::path& file, const std::vector<std::string>& overrides) {
+  if (text.size() > kMaxScenarioBytes)
+    throw ConfigError(file.string(), "", "more than " + std::to_string(kMaxScenarioBytes) + " bytes");
+  return finish_loading(detail::parse_scenario_document(text, file.string()), file, overrides);
+}
+
+namespace {
+
+Scenario read_scenario(const YAML::Node& yaml, const fs::path& file) {
   const ConfigNode root = make_config_node(yaml, file.string(), file.parent_path(), "", nullptr);
 
   Scenario s;
@@ -166,6 +321,8 @@ Scenario load_scenario(const fs::path& file, const std::vector<std::string>& ove
   s.document = root;
   s.name = root.string("name", file.stem().string());
   if (s.name.empty()) root.fail("name", "expected a non-empty name");
+  if (!printable_utf8(s.name))
+    root.fail("name", "expected a name of printable UTF-8 text (it names outputs), got '" + detail::excerpt(s.name) + "'");
   s.mode = one_of(root, "mode", "covariance", {"covariance", "monte_carlo"}) == "covariance"
                ? Mode::covariance
                : Mode::monte_carlo;
@@ -181,11 +338,13 @@ Scenario load_scenario(const fs::path& file, const std::vector<std::string>& ove
     root.mark_used("plugin_paths");
   }
 
+  require_top_level(root, "trajectory", "a map with at least `file`");
   read_trajectory(root, s);
   if (const auto propagation = section(root, "propagation"))
     s.propagation_dt_s = propagation->positive("dt", s.propagation_dt_s);
   read_fusion(root, s);
 
+  require_top_level(root, "state_blocks", "a list of plugin entries");
   if (const auto blocks = plugin_list(root, "state_blocks", true)) {
     for (std::size_t i = 0; i < blocks->size(); ++i) {
       const ConfigNode e = blocks->element(i);
@@ -212,15 +371,20 @@ Scenario load_scenario(const fs::path& file, const std::vector<std::string>& ove
     s.monte_carlo.allow_divergence = mc->boolean("allow_divergence", s.monte_carlo.allow_divergence);
   }
 
-  s.output.dir = (file.parent_path() / "out" / s.name).lexically_normal();
+  s.output.dir = (file.parent_path() / "out" / directory_name(s.name)).lexically_normal();
   if (const auto output = section(root, "output")) {
-    if (output->has("dir")) s.output.dir = output->path("dir");
+    if (output->has("dir")) {
+      if (output->string("dir").empty()) output->fail("dir", "expected an output directory, got an empty string");
+      s.output.dir = output->path("dir");
+    }
     s.output.plots = output->boolean("plots", s.output.plots);
     s.output.plot_format = one_of(*output, "plot_format", s.output.plot_format, {"png", "svg"});
   }
   s.error_budget = root.boolean("error_budget", s.error_budget);
   return s;
 }
+
+}  // namespace
 
 void check_trajectory_span(const Scenario& s, double file_start_s, double file_end_s) {
   auto fail = [&](const char* key, const std::string& expected) {
@@ -235,6 +399,91 @@ void check_trajectory_span(const Scenario& s, double file_start_s, double file_e
   if (s.trajectory.duration_s && start_s + *s.trajectory.duration_s > length_s + 1e-9)
     fail("duration", "start + duration = " + std::to_string(start_s + *s.trajectory.duration_s) +
                          " s exceeds the " + std::to_string(length_s) + " s of " + s.trajectory.file.string());
+}
+
+namespace {
+
+// Fails at `section.key` of the document (its line when it is in the file), else at the file.
+[[noreturn]] void fail_at(const Scenario& s, const std::string& section, const std::string& key,
+                          const std::string& message) {
+  const std::string path = section.empty() ? key : section + "." + key;
+  if (s.document) {
+    const ConfigNode& root = *s.document;
+    std::optional<std::string> where;
+    if (section.empty() && root.has(key)) where = root.location(key);
+    if (!section.empty() && root.has(section) && root.child(section).is_map()) {
+      const ConfigNode node = root.child(section);
+      where = node.has(key) ? node.location(key) : root.location(section);
+    }
+    // A key without a line in the file can only have come from --set.
+    if (where) throw ConfigError(*where == s.file.string() ? "--set" : *where, path, message);
+  }
+  throw ConfigError(s.file.string(), path, message);
+}
+
+std::string count_text(double n) {
+  std::ostringstream out;
+  out.precision(3);
+  out << n;
+  return out.str();
+}
+
+}  // namespace
+
+void check_input_files(const Scenario& s) {
+  require_regular_file(s.trajectory.file, "truth trajectory file", kMaxTruthBytes, [&](const std::string& why) {
+    if (s.trajectory.node) s.trajectory.node->fail("file", why);
+    throw ConfigError(s.file.string(), "trajectory.file", why);
+  });
+}
+
+void check_scenario_sizes(const Scenario& s, double run_length_s) {
+  if (!(run_length_s > 0.0) || !std::isfinite(run_length_s)) return;
+  const std::string over = " s run";
+  const auto length = count_text(run_length_s);
+  const double epochs = run_length_s / s.propagation_dt_s + 1.0;
+  if (epochs > kMaxEpochs)
+    fail_at(s, "propagation", "dt",
+            "propagation.dt = " + count_text(s.propagation_dt_s) + " s implies " + count_text(epochs) +
+                " propagation epochs over the " + length + over + " (limit " + count_text(kMaxEpochs) + ")");
+  double total_events = 0.0;
+  for (const MeasurementEntry& m : s.measurements) {
+    double events = 0.0;
+    if (m.active.empty()) {
+      events = run_length_s / m.interval_s + 1.0;
+    } else {
+      for (const TimeWindow& w : m.active) events += std::min(w.to_s - w.from_s, run_length_s) / m.interval_s + 1.0;
+    }
+    total_events += events;
+    if (events > kMaxMeasurementEvents || total_events > kMaxMeasurementEvents)
+      m.node.fail(m.node.has("interval") ? "interval" : "plugin",
+                  "interval = " + count_text(m.interval_s) + " s implies " + count_text(events) +
+                      " updates of '" + m.label + "'" +
+                      (events < total_events ? " (" + count_text(total_events) + " over all measurements so far)" : "") +
+                      " over the " + length + over + " (limit " + count_text(kMaxMeasurementEvents) + ")");
+  }
+  if (s.mode != Mode::monte_carlo) return;
+  if (static_cast<double>(s.monte_carlo.runs) > kMaxRuns)
+    fail_at(s, "monte_carlo", "runs",
+            "monte_carlo.runs = " + std::to_string(s.monte_carlo.runs) + " is more than the limit of " + count_text(kMaxRuns));
+  const double imu_samples = s.monte_carlo.imu_rate_hz * run_length_s;
+  if (imu_samples > kMaxImuSamples)
+    fail_at(s, "monte_carlo", "imu_rate",
+            "monte_carlo.imu_rate = " + count_text(s.monte_carlo.imu_rate_hz) + " Hz implies " + count_text(imu_samples) +
+                " IMU samples over the " + length + over + " (limit " + count_text(kMaxImuSamples) + ")");
+  const double saved_rows = static_cast<double>(std::min(s.monte_carlo.saved_runs, s.monte_carlo.runs)) * epochs;
+  if (saved_rows > kMaxSavedRunRows)
+    fail_at(s, "monte_carlo", "saved_runs",
+            "monte_carlo.saved_runs = " + std::to_string(s.monte_carlo.saved_runs) + " implies " + count_text(saved_rows) +
+                " rows of runs/run_XXXX.csv over " + count_text(epochs) + " epochs (limit " +
+                count_text(kMaxSavedRunRows) + ")");
+}
+
+void fail_at_output_dir(const Scenario& s, const std::string& message) {
+  if (s.document && s.document->has("output") && s.document->child("output").is_map() &&
+      s.document->child("output").has("dir"))
+    fail_at(s, "output", "dir", message);
+  fail_at(s, "", "name", message + " (the default output directory out/<name> beside the scenario)");
 }
 
 }  // namespace pntfuse::runtime

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdlib>
 #include <set>
 
 namespace pntfuse::runtime::detail {
@@ -29,8 +30,10 @@ std::vector<Segment> parse_path(const std::string& path, const std::string& wher
       if (close == std::string::npos || close == i + 1) throw bad("unterminated or empty [index]");
       const std::string digits = path.substr(i + 1, close - i - 1);
       if (!std::all_of(digits.begin(), digits.end(), [](unsigned char c) { return std::isdigit(c); }))
-        throw bad("index '" + digits + "' is not a non-negative integer");
-      out.push_back({true, "", std::stoul(digits)});
+        throw bad("index '" + excerpt(digits) + "' is not a non-negative integer");
+      // No std::stoul: an index past any real list is an error, not an exception escaping.
+      if (digits.size() > 9) throw bad("index '" + excerpt(digits) + "' is too large (at most 999999999)");
+      out.push_back({true, "", static_cast<std::size_t>(std::strtoul(digits.c_str(), nullptr, 10))});
       i = close + 1;
       if (i < path.size() && path[i] == '.') {
         ++i;
@@ -55,7 +58,11 @@ std::vector<Segment> parse_path(const std::string& path, const std::string& wher
 // A copy of `node` without source marks, so that locations never point into the --set text.
 YAML::Node without_marks(const YAML::Node& node) {
   switch (node.Type()) {
-    case YAML::NodeType::Scalar: return YAML::Node(node.Scalar());
+    case YAML::NodeType::Scalar: {
+      YAML::Node out(node.Scalar());
+      out.SetTag(node.Tag());  // keeps "!" of a quoted scalar: "1e3" stays a string
+      return out;
+    }
     case YAML::NodeType::Sequence: {
       YAML::Node out(YAML::NodeType::Sequence);
       for (const YAML::Node& e : node) out.push_back(without_marks(e));
@@ -71,6 +78,15 @@ YAML::Node without_marks(const YAML::Node& node) {
   }
 }
 
+// Host sections that a dotted --set path may create when the file lacks them
+// (--set monte_carlo.runs=40 on a covariance scenario without `monte_carlo:`).
+bool is_host_section(const std::string& path) {
+  static const std::set<std::string> sections = {
+      "trajectory", "trajectory.columns", "trajectory.smoothing", "propagation", "fusion",
+      "fusion.feedback", "fusion.options", "monte_carlo", "output"};
+  return sections.count(path) > 0;
+}
+
 std::vector<std::string> map_keys(const YAML::Node& node) {
   std::vector<std::string> keys;
   for (auto it = node.begin(); it != node.end(); ++it) keys.push_back(it->first.Scalar());
@@ -78,6 +94,13 @@ std::vector<std::string> map_keys(const YAML::Node& node) {
 }
 
 }  // namespace
+
+std::string excerpt(const std::string& text, std::size_t max_chars) {
+  if (text.size() <= max_chars) return text;
+  std::size_t cut = max_chars;
+  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;  // UTF-8 boundary
+  return text.substr(0, cut) + "... (" + std::to_string(text.size()) + " characters)";
+}
 
 std::string mark_text(const std::string& file, const YAML::Mark& mark) {
   if (mark.is_null()) return file;
@@ -148,14 +171,21 @@ void apply_override(YAML::Node& root, const std::string& override_text, const st
       throw ConfigError("--set", path, "'" + seg.key + "': " + here + " is not a map");
     const YAML::Node& const_node = node;
     const bool exists = const_node[seg.key].IsDefined();
+    const bool is_null = exists && const_node[seg.key].IsNull();
     so_far += (so_far.empty() ? "" : ".") + seg.key;
     if (last) {
       node[seg.key] = value;  // replaces, or adds a new key under an existing map
       return;
     }
-    if (!exists) {
+    if ((!exists || is_null) && is_host_section(so_far)) {
+      node[seg.key] = YAML::Node(YAML::NodeType::Map);  // a section the schema knows
+    } else if (!exists) {
       std::string message = "no key '" + seg.key + "' in " + here;
-      const std::string guess = closest_word(seg.key, map_keys(node));
+      std::vector<std::string> candidates = map_keys(node);
+      if (s == 0)
+        for (const char* section : {"trajectory", "propagation", "fusion", "monte_carlo", "output"})
+          candidates.push_back(section);
+      const std::string guess = closest_word(seg.key, candidates);
       if (!guess.empty()) message += " (did you mean '" + guess + "'?)";
       throw ConfigError("--set", path, message);
     }

@@ -19,6 +19,14 @@ void reject_duplicate_keys(const YAML::Node& node, const std::string& file,
 // The closest of `candidates` to `word` within a small edit distance, or "".
 std::string closest_word(const std::string& word, const std::vector<std::string>& candidates);
 
+// `text` itself when at most `max_chars` long, else its first `max_chars` bytes (cut at a UTF-8
+// boundary) and "... (N characters)": what an error message echoes of a bad value.
+std::string excerpt(const std::string& text, std::size_t max_chars = 200);
+
 std::string mark_text(const std::string& file, const YAML::Mark& mark);
+
+// Parses the text of a scenario: exactly one YAML document whose top level is a map, at most
+// 1e6 nodes after alias expansion, no duplicate keys. Throws ConfigError (file:line:col).
+YAML::Node parse_scenario_document(const std::string& text, const std::string& file);
 
 }  // namespace pntfuse::runtime::detail

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <charconv>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <string_view>
@@ -29,16 +30,35 @@ std::string_view unquote(std::string_view s) {
 
 bool blank(std::string_view line) { return trim(line).empty(); }
 
+// At most kMaxEcho characters of a bad cell go into a message (a 100k-character cell is not
+// echoed whole).
+constexpr std::size_t kMaxEcho = 200;
+
+std::string echo(std::string_view cell) {
+  if (cell.size() <= kMaxEcho) return std::string(cell);
+  std::size_t cut = kMaxEcho;
+  while (cut > 0 && (static_cast<unsigned char>(cell[cut]) & 0xC0) == 0x80) --cut;
+  return std::string(cell.substr(0, cut)) + "... (" + std::to_string(cell.size()) + " characters)";
+}
+
 std::string read_file(const std::filesystem::path& file) {
-  std::FILE* f = std::fopen(file.c_str(), "rb");
-  if (!f) throw ConfigError(file.string(), "", "cannot open truth trajectory file");
-  std::string text;
+  namespace fs = std::filesystem;
+  const std::string what = "truth trajectory file '" + file.string() + "'";
   std::error_code ec;
-  const auto size = std::filesystem::file_size(file, ec);
+  const fs::file_status st = fs::status(file, ec);
+  // Only regular files: opening a FIFO would block until a writer comes.
+  if (st.type() == fs::file_type::directory) throw ConfigError(file.string(), "", what + " is a directory");
+  if (st.type() != fs::file_type::regular && st.type() != fs::file_type::not_found && !ec)
+    throw ConfigError(file.string(), "", what + " is not a regular file (a FIFO, socket or device?)");
+  std::FILE* f = std::fopen(file.c_str(), "rb");
+  if (!f)
+    throw ConfigError(file.string(), "", "cannot open " + what + ": " +
+                                             std::error_code(errno, std::generic_category()).message());
+  std::string text;
+  const auto size = fs::file_size(file, ec);
   if (!ec) text.resize(size);
   text.resize(std::fread(text.data(), 1, text.size(), f));
-  // Whatever a non-regular file (a pipe) still holds.
-  std::array<char, 1 << 16> buffer;
+  std::array<char, 1 << 16> buffer;  // whatever was appended since file_size
   for (std::size_t n = 0; (n = std::fread(buffer.data(), 1, buffer.size(), f)) > 0;) text.append(buffer.data(), n);
   std::fclose(f);
   return text;
@@ -67,8 +87,12 @@ Trajectory Trajectory::load_csv(const std::filesystem::path& file, const ColumnM
   for (const auto& [spec_name, file_name] : columns)
     if (std::find(spec.begin(), spec.end(), spec_name) == spec.end())
       throw ConfigError(name, "columns", "unknown truth column '" + spec_name + "' in the column mapping");
+  return from_csv_text(read_file(file), name, columns, smoothing);
+}
 
-  const std::string text = read_file(file);
+Trajectory Trajectory::from_csv_text(const std::string& text, const std::string& name,
+                                     const ColumnMapping& columns, const TruthSmoothing& smoothing) {
+  const auto& spec = truth_column_names();
   std::string_view rest(text);
   if (rest.size() >= 3 && rest.substr(0, 3) == "\xEF\xBB\xBF") rest.remove_prefix(3);  // UTF-8 BOM
   int line_no = 0;
@@ -90,7 +114,8 @@ Trajectory Trajectory::load_csv(const std::filesystem::path& file, const ColumnM
     }
   const std::string all_spec = "t, lat_deg, lon_deg, alt_m, vn, ve, vd, roll_deg, pitch_deg, yaw_deg";
   if (!have_header)
-    throw ConfigError(name, "", "empty file: expected a header row naming the columns " + all_spec);
+    throw ConfigError(name + ":" + std::to_string(std::max(line_no, 1)), "",
+                      "empty file: expected a header row naming the columns " + all_spec);
 
   std::vector<std::string_view> cells;
   std::vector<int> cell_columns;
@@ -99,7 +124,7 @@ Trajectory Trajectory::load_csv(const std::filesystem::path& file, const ColumnM
   const std::size_t n_cells = cells.size();
   std::string header_list;
   for (std::size_t i = 0; i < n_cells; ++i)
-    header_list += (i ? ", " : "") + std::string(unquote(cells[i]));
+    if (header_list.size() < 1000) header_list += (i ? ", " : "") + echo(unquote(cells[i]));
 
   std::array<std::size_t, 10> index{};
   for (std::size_t c = 0; c < spec.size(); ++c) {
@@ -110,12 +135,12 @@ Trajectory Trajectory::load_csv(const std::filesystem::path& file, const ColumnM
       if (unquote(cells[i]) != wanted) continue;
       if (found != n_cells)
         throw ConfigError(name + ":" + std::to_string(header_line), spec[c],
-                          "column '" + wanted + "' appears twice in the header");
+                          "column '" + echo(wanted) + "' appears twice in the header");
       found = i;
     }
     if (found == n_cells)
       throw ConfigError(name + ":" + std::to_string(header_line), spec[c],
-                        "missing column '" + wanted + "'" +
+                        "missing column '" + echo(wanted) + "'" +
                             (wanted == spec[c] ? "" : " (mapped from " + spec[c] + ")") +
                             "; the header has: " + header_list);
     index[c] = found;
@@ -141,16 +166,16 @@ Trajectory Trajectory::load_csv(const std::filesystem::path& file, const ColumnM
       const auto [end, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), v);
       if (cell.empty() || ec != std::errc() || end != cell.data() + cell.size())
         throw ConfigError(at_cell(), spec[c],
-                          "expected a number, got '" + std::string(trim(cells[index[c]])) + "'");
+                          "expected a number, got '" + echo(trim(cells[index[c]])) + "'");
       if (!std::isfinite(v))
         throw ConfigError(at_cell(), spec[c],
-                          "expected a finite number, got '" + std::string(trim(cells[index[c]])) + "'");
+                          "expected a finite number, got '" + echo(trim(cells[index[c]])) + "'");
       value[c] = v;
     }
     if (!samples.empty() && !(value[0] > previous_t))
       throw ConfigError(where(), "t",
                         std::string(value[0] == previous_t ? "duplicated time" : "time goes backwards") +
-                            ": t = " + std::string(trim(cells[index[0]])) + " s after " +
+                            ": t = " + echo(trim(cells[index[0]])) + " s after " +
                             std::to_string(previous_t) + " s; time must be strictly increasing");
     if (std::abs(value[1]) >= 90.0)
       throw ConfigError(where(), "lat_deg", "expected a latitude strictly between -90 and 90 degrees");
@@ -160,7 +185,8 @@ Trajectory Trajectory::load_csv(const std::filesystem::path& file, const ColumnM
                        Eigen::Vector3d(value[7], value[8], value[9]) * kDegToRad});
   }
   if (samples.size() < 2)
-    throw ConfigError(name, "", "too few rows: a truth trajectory needs at least 2 data rows, found " +
+    throw ConfigError(name + ":" + std::to_string(std::max(line_no, 1)), "",
+                      "too few rows: a truth trajectory needs at least 2 data rows, found " +
                                     std::to_string(samples.size()));
   return Trajectory(std::move(samples), smoothing, name);
 }

@@ -2,7 +2,9 @@
 // Progress indicator on stderr for long work (Monte Carlo runs, long covariance runs):
 //   "monte carlo  45%  450/1000  12.3/s  ETA 0:45"
 // Drawn only once the work has taken over a second, at most 5 times per second, and only when
-// the policy allows (stderr is a TTY, or explicitly enabled; never with -q).
+// the policy allows (stderr is a TTY, or explicitly enabled; never with -q). On a terminal the
+// line is redrawn in place; elsewhere (a log file, a pipe, a given stream) plain lines at most
+// every 10 s and a final line, no control characters, never the same final line twice.
 #include <atomic>
 #include <chrono>
 #include <cstddef>
@@ -40,11 +42,13 @@ class Progress {
   std::string label_;
   std::ostream* out_;
   bool active_;
+  bool terminal_ = false;  // stderr is a TTY (and no stream was given)
   Clock::time_point start_;
   std::atomic<std::size_t> done_{0};
   std::atomic<long long> next_draw_ns_;
   std::mutex draw_mutex_;
   bool drawn_ = false;
+  std::size_t drawn_done_ = 0;  // `done` of the last line drawn
   bool finished_ = false;
 };
 

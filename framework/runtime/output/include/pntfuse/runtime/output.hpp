@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -31,6 +32,33 @@ class AtomicFile {
   std::filesystem::path temp_path_;
   std::ofstream out_;
   bool committed_ = false;
+};
+
+// An output location that cannot receive a run's outputs (a path below a regular file, a file
+// where the directory should be, no permission, an empty path). Bad input: exit code 2.
+class OutputPathError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Checks an output directory before anything is computed: creates it (and missing parents),
+// checks that it is a directory in which a file can be created (a probe file, removed at once).
+// Destroyed without keep(), e.g. because the run failed before writing, it removes the
+// directories it created if they are still empty, so a refused run leaves nothing behind.
+// Throws OutputPathError naming the path and the reason.
+class OutputDirectory {
+ public:
+  explicit OutputDirectory(std::filesystem::path dir);
+  ~OutputDirectory();
+  OutputDirectory(const OutputDirectory&) = delete;
+  OutputDirectory& operator=(const OutputDirectory&) = delete;
+  void keep() { keep_ = true; }
+  const std::filesystem::path& path() const { return dir_; }
+
+ private:
+  std::filesystem::path dir_;
+  std::vector<std::filesystem::path> created_;  // deepest last
+  bool keep_ = false;
 };
 
 // CSV of doubles: a header row, then rows of exactly header.size() values, formatted with

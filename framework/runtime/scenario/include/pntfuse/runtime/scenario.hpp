@@ -97,7 +97,34 @@ struct Scenario {
 // Parses and validates the scenario's own keys. `overrides` are "key.path=value" strings
 // (--set), applied to the YAML tree before anything is read (value parsed as YAML, so lists
 // and maps work: --set 'plugin_paths=[/opt/x]'). Throws ConfigError (file:line:col: key: ...).
+// Also refuses a file that is not a regular file (a FIFO would block), larger than 16 MiB, a
+// second YAML document, a top level that is not a map, and documents expanding (through
+// aliases) to more than 1e6 nodes. The name's default output directory out/<name> has path
+// separators, control characters and leading dots replaced by '_'.
 Scenario load_scenario(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+// The same from text already in memory (`file` names it in messages and is the base of
+// relative paths); for tests and fuzzing.
+Scenario load_scenario_text(const std::string& text, const std::filesystem::path& file,
+                            const std::vector<std::string>& overrides = {});
+
+// Checks the files the scenario names before anything reads them: the truth file must be a
+// readable regular file. Throws ConfigError at `trajectory.file` naming the resolved path.
+void check_input_files(const Scenario& scenario);
+
+// Limits on the sizes a scenario implies (docs/scenario.md "Limits"), far above real studies.
+inline constexpr double kMaxEpochs = 1e7;              // run length / propagation.dt
+inline constexpr double kMaxMeasurementEvents = 2e7;   // updates over all measurements
+inline constexpr double kMaxRuns = 1e6;                // monte_carlo.runs
+inline constexpr double kMaxImuSamples = 5e7;          // imu_rate x run length (per run)
+inline constexpr double kMaxSavedRunRows = 2e7;        // saved_runs x epochs
+// Throws ConfigError at the key (propagation.dt, measurements[i].interval, monte_carlo.runs,
+// monte_carlo.imu_rate, monte_carlo.saved_runs) whose size over a run of `run_length_s`
+// seconds passes its limit, naming the size it implies. Called before anything is allocated.
+void check_scenario_sizes(const Scenario& scenario, double run_length_s);
+
+// Throws ConfigError for an unusable output directory at output.dir (or at name, for the
+// default out/<name>) with `message`.
+[[noreturn]] void fail_at_output_dir(const Scenario& scenario, const std::string& message);
 
 // A scenario with every plugin loaded (libraries kept loaded by the instances), attached and
 // configured, and unknown keys rejected. Blocks are configured first (in scenario order), then

@@ -73,6 +73,10 @@ class Trajectory {
   // ("file:line" or "file:line:column", the key being the offending column).
   static Trajectory load_csv(const std::filesystem::path& file, const ColumnMapping& columns = {},
                              const TruthSmoothing& smoothing = {});
+  // The same from the file's text in memory; `name` stands for the file in messages (tests,
+  // fuzzing). Does not check `columns` names (load_csv does).
+  static Trajectory from_csv_text(const std::string& text, const std::string& name,
+                                  const ColumnMapping& columns = {}, const TruthSmoothing& smoothing = {});
   // `source` names the data in error messages (the file for load_csv). Throws ConfigError for
   // fewer than 2 samples, non-increasing time or a bad smoothing setting.
   explicit Trajectory(std::vector<TrajectorySample> samples, const TruthSmoothing& smoothing = {},
