@@ -14,6 +14,7 @@ endif()
 option(PNTFUSE_BUILD_TESTS "Build the unit and end-to-end tests" ON)
 option(PNTFUSE_BUILD_BENCH "Build the benchmarks under bench/" OFF)
 option(PNTFUSE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(PNTFUSE_BUILD_FUZZ "Build the libFuzzer targets under fuzz/ (clang; docs/fuzzing.md)" OFF)
 
 include(GNUInstallDirs)
 # Layout shared by the build tree and the install tree, so the host finds its plugins beside
@@ -33,6 +34,14 @@ target_compile_options(pntfuse_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
 
 if(PNTFUSE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(PNTFUSE_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "PNTFUSE_BUILD_FUZZ needs clang: configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -56,6 +65,11 @@ if(PNTFUSE_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+
+if(PNTFUSE_BUILD_FUZZ)
+  enable_testing()
+  add_subdirectory(fuzz)
 endif()
 
 if(PNTFUSE_BUILD_BENCH AND EXISTS "${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt")

@@ -318,8 +318,11 @@ TEST(Scenario, HostileDocumentsAreRefusedWithALocation) {
   EXPECT_NE(error_of("42\n").what.find(":1:1: expected a map of scenario keys (see docs/scenario.md), got a scalar"),
             std::string::npos);
   EXPECT_NE(error_of("").what.find("h.yaml:1: empty scenario"), std::string::npos);
-  EXPECT_NE(error_of(kBase + "---\nname: two\n").what.find(":18:1: a second YAML document"), std::string::npos)
+  EXPECT_NE(error_of(kBase + "---\nname: two\n").what.find(":17:1: a second YAML document"), std::string::npos)
       << error_of(kBase + "---\nname: two\n").what;
+  // A lone ',' (found by fuzz_scenario: YAML::LoadAll loops forever on it) is an error at once.
+  EXPECT_NE(error_of(",").what.find("a second YAML document"), std::string::npos) << error_of(",").what;
+  EXPECT_NE(error_of("name: x\n,\n").where, "<no error>");
   // A billion-laughs alias bomb is refused by its expanded size, at once.
   std::string bomb = "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
   for (int i = 1; i < 10; ++i)

@@ -5,6 +5,7 @@
 #include "config_impl.hpp"
 
 #include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
 
 #include <unistd.h>
 
@@ -202,21 +203,47 @@ YAML::Node read_document(const fs::path& file) {
 
 }  // namespace
 
+namespace {
+
+// Counts the documents of a YAML stream without building them. YAML::LoadAll loops forever on
+// some malformed streams (a lone ','), so documents are counted here, at most two.
+class DocumentCounter : public YAML::EventHandler {
+ public:
+  int documents = 0;
+  YAML::Mark second;
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (++documents == 2) second = mark;
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+}  // namespace
+
 YAML::Node detail::parse_scenario_document(const std::string& text, const std::string& file) {
-  std::vector<YAML::Node> documents;
+  YAML::Node root;
   try {
-    documents = YAML::LoadAll(text);
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    DocumentCounter counter;
+    for (int i = 0; i < 3 && counter.documents < 2 && parser.HandleNextDocument(counter);) ++i;
+    if (counter.documents > 1)
+      throw ConfigError(detail::mark_text(file, counter.second), "",
+                        "a second YAML document (after '---' or '...', or a stray ','): a scenario file holds exactly one");
+    root = YAML::Load(text);
   } catch (const YAML::DeepRecursion& e) {
     throw ConfigError(detail::mark_text(file, e.mark), "", "nested too deeply (more than 500 levels of lists or maps)");
   } catch (const YAML::Exception& e) {
     throw ConfigError(detail::mark_text(file, e.mark), "", e.msg);
   }
-  if (documents.empty() || documents.front().IsNull())
+  if (!root.IsDefined() || root.IsNull())
     throw ConfigError(file + ":1", "", "empty scenario: expected a map of scenario keys (see docs/scenario.md)");
-  if (documents.size() > 1)
-    throw ConfigError(documents[1].Mark().is_null() ? file : detail::mark_text(file, documents[1].Mark()), "",
-                      "a second YAML document ('---'): a scenario file holds exactly one");
-  YAML::Node root = documents.front();
   if (!root.IsMap())
     throw ConfigError(detail::mark_text(file, root.Mark()), "",
                       std::string("expected a map of scenario keys (see docs/scenario.md), got a ") +
