@@ -56,7 +56,11 @@ std::vector<Segment> parse_path(const std::string& path, const std::string& wher
 }
 
 // A copy of `node` without source marks, so that locations never point into the --set text.
-YAML::Node without_marks(const YAML::Node& node) {
+// The copy expands aliases, so it is bounded: a --set value that is an alias bomb is refused
+// once the copy passes `budget` nodes instead of exhausting memory.
+YAML::Node without_marks(const YAML::Node& node, std::size_t& budget, const std::string& path) {
+  if (budget-- == 0)
+    throw ConfigError("--set", path, "the value expands to more than 1000000 nodes (YAML aliases repeating anchors?)");
   switch (node.Type()) {
     case YAML::NodeType::Scalar: {
       YAML::Node out(node.Scalar());
@@ -65,13 +69,13 @@ YAML::Node without_marks(const YAML::Node& node) {
     }
     case YAML::NodeType::Sequence: {
       YAML::Node out(YAML::NodeType::Sequence);
-      for (const YAML::Node& e : node) out.push_back(without_marks(e));
+      for (const YAML::Node& e : node) out.push_back(without_marks(e, budget, path));
       return out;
     }
     case YAML::NodeType::Map: {
       YAML::Node out(YAML::NodeType::Map);
       for (auto it = node.begin(); it != node.end(); ++it)
-        out[it->first.Scalar()] = without_marks(it->second);
+        out[it->first.Scalar()] = without_marks(it->second, budget, path);
       return out;
     }
     default: return YAML::Node(YAML::NodeType::Null);
@@ -140,9 +144,10 @@ void apply_override(YAML::Node& root, const std::string& override_text, const st
 
   YAML::Node value;
   try {
-    value = without_marks(YAML::Load(value_text));
+    std::size_t budget = 1'000'000;
+    value = without_marks(YAML::Load(value_text), budget, path);
   } catch (const YAML::Exception& e) {
-    throw ConfigError("--set", path, "cannot parse the value as YAML: " + e.msg);
+    throw ConfigError("--set", path, "cannot parse the value as YAML: " + excerpt(e.msg));
   }
 
   YAML::Node node = root;

@@ -93,7 +93,9 @@ void collect_unknown(const YAML::Node& node, const std::string& path, const std:
       if (used.count(child)) {
         collect_unknown(it->second, child, file, used, out);
       } else {
-        out.push_back({child, detail::mark_text(file, it->first.Mark()), detail::closest_word(key, known)});
+        // A key without a place in the file was added by --set.
+        out.push_back({child, it->first.Mark().is_null() ? "--set" : detail::mark_text(file, it->first.Mark()),
+                       detail::closest_word(key, known)});
       }
     }
   } else if (node.IsSequence()) {

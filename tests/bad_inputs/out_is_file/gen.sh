@@ -1,0 +1,2 @@
+# generates the pathological input at test time
+echo x > afile

@@ -1,0 +1,15 @@
+name: base
+trajectory:
+  file: truth.csv
+  duration: 50
+propagation:
+  dt: 1.0
+fusion:
+  strategy: ekf
+state_blocks:
+  - plugin: pinson15_ned
+    label: ins
+    imu: hg9900
+measurements: {plugin: position}
+output:
+  plots: false
