@@ -89,6 +89,11 @@ TEST(TruthCsv, BadFilesGiveRowNumberedErrors) {
                                  "alt_m, vn, ve, roll_deg, pitch_deg, yaw_deg");
   EXPECT_EQ(load_error("lat.csv", ok + "2,95.0,-75.0,400,1,0,0,0,0,0\n"),
             tmp("lat.csv") + ":4: lat_deg: expected a latitude strictly between -90 and 90 degrees");
+  EXPECT_EQ(load_error("lon.csv", ok + "2,45.0,400,400,1,0,0,0,0,0\n"),
+            tmp("lon.csv") + ":4: lon_deg: expected a longitude between -360 and 360 degrees, got 400");
+  // The trajectory's own checks name the row too.
+  EXPECT_EQ(load_error("turn.csv", ok + "2,45.0,-75.0,400,1,0,0,0,0,179\n").rfind(tmp("turn.csv") + ":4: roll_deg, pitch_deg, yaw_deg: attitude turns", 0),
+            0u);
   // Blank lines count for the line number; the error names the file's line, not the data row.
   EXPECT_EQ(load_error("blank.csv", kHeader + "\n" + row(0) + "\r\n" + row(1) + row(1)),
             tmp("blank.csv") + ":6: t: duplicated time: t = 1 s after 1.000000 s; time must be strictly increasing");

@@ -118,8 +118,12 @@ struct Trajectory::Knots {
 };
 
 Trajectory::Trajectory(std::vector<TrajectorySample> samples, const TruthSmoothing& smoothing,
-                       std::string source)
+                       std::string source, const std::vector<int>& sample_lines)
     : samples_(std::move(samples)), source_(std::move(source)) {
+  // "file:line" of sample k when the reader gave the lines, else the source.
+  const auto at_sample = [&](std::size_t k) {
+    return k < sample_lines.size() ? source_ + ":" + std::to_string(sample_lines[k]) : source_;
+  };
   const int n_samples = static_cast<int>(samples_.size());
   if (n_samples < 2)
     throw ConfigError(source_, "", "a truth trajectory needs at least 2 samples, got " +
@@ -130,7 +134,7 @@ Trajectory::Trajectory(std::vector<TrajectorySample> samples, const TruthSmoothi
                       "expected half_window >= 1 and 1 <= degree <= 2·half_window");
   for (int k = 1; k < n_samples; ++k)
     if (!(samples_[k].t_s > samples_[k - 1].t_s))
-      throw ConfigError(source_, "t", "time not strictly increasing at sample " + std::to_string(k));
+      throw ConfigError(at_sample(static_cast<std::size_t>(k)), "t", "time not strictly increasing at sample " + std::to_string(k));
 
   auto knots = std::make_shared<Knots>();
   knots->t_s.resize(n_samples);
@@ -194,7 +198,7 @@ Trajectory::Trajectory(std::vector<TrajectorySample> samples, const TruthSmoothi
     const Knots::Knot& next = knots->knots[k + 1];
     K.dphi = log_so3(K.C_b_n.transpose() * next.C_b_n);
     if (K.dphi.norm() > M_PI / 2)
-      throw ConfigError(source_, "t",
+      throw ConfigError(at_sample(static_cast<std::size_t>(k) + 1), "roll_deg, pitch_deg, yaw_deg",
                         "attitude turns by more than 90° between samples at t = " +
                             format_s(knots->t_s[k]) + " s; the truth is sampled too coarsely");
     K.dphi_end = right_jacobian_inverse(K.dphi) * next.omega_nb_b;

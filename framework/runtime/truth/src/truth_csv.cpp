@@ -148,6 +148,8 @@ Trajectory Trajectory::from_csv_text(const std::string& text, const std::string&
 
   std::vector<TrajectorySample> samples;
   samples.reserve(text.size() / 80 + 1);
+  std::vector<int> lines;  // file line of each sample, for the trajectory's own checks
+  lines.reserve(samples.capacity());
   std::array<double, 10> value{};
   double previous_t = 0.0;
   while (next_line(line)) {
@@ -179,7 +181,11 @@ Trajectory Trajectory::from_csv_text(const std::string& text, const std::string&
                             std::to_string(previous_t) + " s; time must be strictly increasing");
     if (std::abs(value[1]) >= 90.0)
       throw ConfigError(where(), "lat_deg", "expected a latitude strictly between -90 and 90 degrees");
+    if (std::abs(value[2]) > 360.0)
+      throw ConfigError(where(), "lon_deg", "expected a longitude between -360 and 360 degrees, got " +
+                                                echo(trim(cells[index[2]])));
     previous_t = value[0];
+    lines.push_back(line_no);
     samples.push_back({value[0], value[1] * kDegToRad, value[2] * kDegToRad, value[3],
                        Eigen::Vector3d(value[4], value[5], value[6]),
                        Eigen::Vector3d(value[7], value[8], value[9]) * kDegToRad});
@@ -188,7 +194,7 @@ Trajectory Trajectory::from_csv_text(const std::string& text, const std::string&
     throw ConfigError(name + ":" + std::to_string(std::max(line_no, 1)), "",
                       "too few rows: a truth trajectory needs at least 2 data rows, found " +
                                     std::to_string(samples.size()));
-  return Trajectory(std::move(samples), smoothing, name);
+  return Trajectory(std::move(samples), smoothing, name, lines);
 }
 
 }  // namespace pntfuse::runtime

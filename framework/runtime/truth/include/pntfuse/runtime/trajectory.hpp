@@ -79,8 +79,9 @@ class Trajectory {
                                   const ColumnMapping& columns = {}, const TruthSmoothing& smoothing = {});
   // `source` names the data in error messages (the file for load_csv). Throws ConfigError for
   // fewer than 2 samples, non-increasing time or a bad smoothing setting.
+  // `sample_lines` (optional, one per sample): the file line of each sample, for messages.
   explicit Trajectory(std::vector<TrajectorySample> samples, const TruthSmoothing& smoothing = {},
-                      std::string source = "<samples>");
+                      std::string source = "<samples>", const std::vector<int>& sample_lines = {});
 
   double start_time_s() const;
   double end_time_s() const;
