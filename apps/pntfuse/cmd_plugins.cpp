@@ -14,7 +14,12 @@ int plugins(const std::vector<std::string>& argv) {
   if (!args.positional.empty()) throw UsageError("unexpected argument '" + args.positional.front() + "'");
   Host host(args);
   std::vector<std::filesystem::path> dirs;
-  for (const std::string& d : args.all("--path")) dirs.emplace_back(d);
+  for (const std::string& d : args.all("--path")) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(d, ec))
+      host.logger.warn("--path " + d + ": " + (std::filesystem::exists(d, ec) ? "not a directory" : "no such directory"));
+    dirs.emplace_back(d);
+  }
   runtime::PluginLoader loader(host.logger, dirs);
 
   std::printf("search path:\n");

@@ -258,6 +258,7 @@ TEST(Scenario, SetOverridesScalarsListElementsAndNewKeys) {
   const Failure f = failure_of([&] { load_scenario(file, {"propagation.dt=-1"}); });
   EXPECT_EQ(f.where, file.string() + ":6:3");
   EXPECT_EQ(f.key, "propagation.dt");
+  EXPECT_NE(f.what.find("(value from --set 'propagation.dt=-1')"), std::string::npos) << f.what;
 }
 
 TEST(Scenario, SetRejectsPathsThatDoNotExist) {

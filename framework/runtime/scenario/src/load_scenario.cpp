@@ -318,11 +318,19 @@ Scenario finish_loading(YAML::Node yaml, const fs::path& file, const std::vector
   try {
     return read_scenario(yaml, file);
   } catch (const ConfigError& e) {
-    // A value that --set added has no line in the file: say where it came from.
-    if (overrides.empty() || e.where() != file.string()) throw;
+    if (overrides.empty()) throw;
     const std::string what = e.what();
     const std::size_t prefix = e.where().size() + (e.key().empty() ? 0 : 2 + e.key().size()) + 2;
-    throw ConfigError("--set", e.key(), what.size() > prefix ? what.substr(prefix) : what);
+    const std::string message = what.size() > prefix ? what.substr(prefix) : what;
+    // A value that --set added has no line in the file: say where it came from.
+    if (e.where() == file.string()) throw ConfigError("--set", e.key(), message);
+    // A value --set replaced keeps the key's line; say that the value is the override's.
+    for (auto it = overrides.rbegin(); it != overrides.rend(); ++it) {
+      const std::string path = it->substr(0, it->find('='));
+      if (!path.empty() && (e.key() == path || e.key().rfind(path + ".", 0) == 0 || e.key().rfind(path + "[", 0) == 0))
+        throw ConfigError(e.where(), e.key(), message + " (value from --set '" + detail::excerpt(*it, 80) + "')");
+    }
+    throw;
   }
 }
 

@@ -139,6 +139,12 @@ void reject_unknown_keys(const ConfigNode& document) {
 
 ResolvedScenario resolve_scenario(Scenario scenario, PluginLoader& loader, const Logger& logger) {
   if (!scenario.document) throw std::invalid_argument("resolve_scenario: scenario was not loaded from a file");
+  for (const std::filesystem::path& dir : scenario.plugin_paths) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dir, ec))
+      logger.warn("plugin_paths: " + dir.string() + ": " +
+                  (std::filesystem::exists(dir, ec) ? "not a directory" : "no such directory"));
+  }
   loader.prepend_dirs(scenario.plugin_paths);
   const ConfigNode& document = *scenario.document;
   ResolvedScenario r;
