@@ -79,6 +79,8 @@ RunPlan plan_run(const ResolvedScenario& scenario, const Trajectory& truth) {
                           ? std::min(truth.end_time_s(), plan.span.t_start_s + *s.trajectory.duration_s)
                           : truth.end_time_s();
 
+  check_scenario_sizes(s, plan.span.t_end_s - plan.span.t_start_s);
+
   plan.blocks.assign(scenario.state_blocks.begin(), scenario.state_blocks.end());
   plan.processors.assign(scenario.measurements.begin(), scenario.measurements.end());
   try {
