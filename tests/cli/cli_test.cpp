@@ -106,6 +106,31 @@ TEST(Cli, PluginsWithPathListsTestPluginsAndBrokenOnesWithTheirError) {
       << r.err;
 }
 
+// Out-of-tree plugin directories given relative (--path, plugin_paths) are reported absolute,
+// like the built-in directory: in `pntfuse plugins` and in summary.json.
+TEST(Cli, RelativePluginDirectoriesAreReportedAbsolute) {
+  pntfuse::test::TempDir dir;
+  const std::string relative = fs::relative(kTestPlugins, dir.path()).string();
+  const auto listing = run_command(kBinary, "plugins --path " + relative, dir.path());
+  EXPECT_EQ(listing.exit_code, 0) << listing.err;
+  EXPECT_NE(listing.out.find("  " + kTestPlugins.string() + "\n"), std::string::npos) << listing.out;
+  EXPECT_TRUE(std::regex_search(listing.out, std::regex("\\ntest_block +state_block +1\\.2\\.3 +" +
+                                                        (kTestPlugins / "test_block.so").string() + "\\n")))
+      << listing.out;
+
+  dir.write("truth.csv", pntfuse::test::stationary_truth_csv());
+  std::string text = scenario();
+  text.replace(text.find(kTestPlugins.string()), kTestPlugins.string().size(), relative);
+  dir.write("s.yaml", text);
+  const auto r = run_command(kBinary, "run -q s.yaml -o results", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string summary = pntfuse::test::read_text(dir.path() / "results" / "summary.json");
+  for (const char* plugin : {"test_block", "test_sensor", "test_filter"})
+    EXPECT_NE(summary.find("\"file\": \"" + (kTestPlugins / (std::string(plugin) + ".so")).string() + "\""),
+              std::string::npos)
+        << plugin << "\n" << summary;
+}
+
 TEST(Cli, ValidateAcceptsAGoodScenario) {
   pntfuse::test::TempDir dir;
   dir.write("truth.csv", pntfuse::test::stationary_truth_csv());

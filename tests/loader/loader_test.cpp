@@ -144,6 +144,17 @@ TEST(PluginLoader, SearchPathIsFrontDirsThenEnvironmentThenBesideTheBinary) {
   EXPECT_EQ(PluginLoader::default_plugin_dir().filename(), "plugins");
 }
 
+TEST(PluginLoader, RelativeDirectoriesAreReportedAbsolute) {
+  const fs::path relative = fs::relative(kPluginDir, fs::current_path());
+  ASSERT_TRUE(relative.is_relative()) << relative;
+  PluginLoader loader(null_logger(), {relative});
+  loader.prepend_dirs({relative / "."});
+  EXPECT_EQ(loader.search_dirs()[0], kPluginDir / "");
+  EXPECT_EQ(loader.search_dirs()[1], kPluginDir);
+  EXPECT_EQ(loader.open("test_block", PluginKind::state_block)->info().file, kPluginDir / "test_block.so");
+  for (const DiscoveredPlugin& p : loader.discover()) EXPECT_TRUE(p.file.is_absolute()) << p.file;
+}
+
 struct BrokenCase {
   std::string plugin;
   PluginKind kind;

@@ -88,6 +88,14 @@ std::string check_handshake(const PluginHandshake& hs, const std::string& who) {
   return {};
 }
 
+// Search directories are made absolute when they enter the path, so that every plugin file the
+// loader reports (`pntfuse plugins`, summary.json, messages) is absolute like the built-in ones.
+fs::path absolute_dir(const fs::path& dir) {
+  std::error_code ec;
+  const fs::path absolute = fs::absolute(dir, ec);
+  return (ec ? dir : absolute).lexically_normal();
+}
+
 std::vector<fs::path> env_plugin_dirs() {
   std::vector<fs::path> out;
   const char* env = std::getenv("PNTFUSE_PLUGIN_PATH");
@@ -133,9 +141,9 @@ std::string bare_message(const ConfigError& e) {
 
 }  // namespace
 
-PluginLoader::PluginLoader(const Logger& logger, std::vector<fs::path> front_dirs)
-    : logger_(logger), dirs_(std::move(front_dirs)) {
-  for (fs::path& d : env_plugin_dirs()) dirs_.push_back(std::move(d));
+PluginLoader::PluginLoader(const Logger& logger, std::vector<fs::path> front_dirs) : logger_(logger) {
+  prepend_dirs(front_dirs);
+  for (const fs::path& d : env_plugin_dirs()) dirs_.push_back(absolute_dir(d));
   dirs_.push_back(default_plugin_dir());
 }
 
@@ -149,7 +157,9 @@ fs::path PluginLoader::default_plugin_dir() {
 }
 
 void PluginLoader::prepend_dirs(const std::vector<fs::path>& dirs) {
-  dirs_.insert(dirs_.begin(), dirs.begin(), dirs.end());
+  std::vector<fs::path> absolute;
+  for (const fs::path& d : dirs) absolute.push_back(absolute_dir(d));
+  dirs_.insert(dirs_.begin(), absolute.begin(), absolute.end());
 }
 
 std::shared_ptr<const PluginLibrary> PluginLoader::open_file(const fs::path& file) {

@@ -43,7 +43,8 @@ struct DiscoveredPlugin {
 class PluginLoader {
  public:
   // Search path: `front_dirs`, then $PNTFUSE_PLUGIN_PATH (colon-separated), then the
-  // directory beside the binary (<exe dir>/../lib/pntfuse/plugins).
+  // directory beside the binary (<exe dir>/../lib/pntfuse/plugins). Relative directories are
+  // taken from the working directory and stored absolute, so every reported file is absolute.
   explicit PluginLoader(const Logger& logger, std::vector<std::filesystem::path> front_dirs = {});
   ~PluginLoader();
   PluginLoader(const PluginLoader&) = delete;
