@@ -10,11 +10,18 @@ add_library(pntfuse::sdk ALIAS pntfuse_sdk)
 target_include_directories(pntfuse_sdk PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(pntfuse_sdk PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/sdk/internal)
 target_link_libraries(pntfuse_sdk PUBLIC Eigen3::Eigen PRIVATE yaml-cpp pntfuse_warnings)
 target_link_options(pntfuse_sdk PRIVATE -Wl,--no-undefined)
 target_compile_features(pntfuse_sdk PUBLIC cxx_std_17)
 set_target_properties(pntfuse_sdk PROPERTIES OUTPUT_NAME pntfuse_sdk EXPORT_NAME sdk
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+
+# The host's side of the SDK (sdk/internal/pntfuse/internal/*.hpp): implemented in pntfuse_sdk,
+# never installed, so plugins cannot see it.
+add_library(pntfuse_sdk_internal INTERFACE)
+target_include_directories(pntfuse_sdk_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/sdk/internal)
+target_link_libraries(pntfuse_sdk_internal INTERFACE pntfuse_sdk yaml-cpp)
 
 # Host runtime (internal to pntfuse): one static library per area under runtime/<area>/,
 # each with its own CMakeLists.txt, linked into the pntfuse binary.

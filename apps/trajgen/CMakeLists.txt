@@ -1,5 +1,5 @@
 add_executable(trajgen main.cpp)
-target_link_libraries(trajgen PRIVATE pntfuse_runtime_truth pntfuse_warnings)
+target_link_libraries(trajgen PRIVATE pntfuse_runtime_truth pntfuse_sdk_internal pntfuse_warnings)
 
 # The 3 h Ottawa survey truth (≈1.3 MB) is generated, not committed: data/generated/ottawa_truth.csv.
 set(PNTFUSE_OTTAWA_PROFILE "${PROJECT_SOURCE_DIR}/data/profiles/ottawa_survey.yaml")

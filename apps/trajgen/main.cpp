@@ -1,4 +1,5 @@
 // trajgen: motion profile (YAML) → SPEC truth CSV. See docs/data.md "Trajectories".
+#include <pntfuse/internal/config_node.hpp>
 #include <pntfuse/runtime/motion_profile.hpp>
 
 #include <charconv>

@@ -1,4 +1,4 @@
-#include "config_impl.hpp"
+#include <pntfuse/internal/config_node.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -25,8 +25,8 @@ std::string mark_text(const std::string& file, const YAML::Mark& mark) {
 
 }  // namespace
 
-ConfigNode make_config_node(YAML::Node node, std::string file, std::filesystem::path base_dir,
-                            std::string key_path, std::shared_ptr<std::set<std::string>> used) {
+ConfigNode ConfigNodeAccess::make(YAML::Node node, std::string file, std::filesystem::path base_dir,
+                                  std::string key_path, std::shared_ptr<std::set<std::string>> used) {
   auto impl = std::make_shared<ConfigNode::Impl>();
   impl->node = std::move(node);
   impl->file = std::move(file);
@@ -63,15 +63,15 @@ void ConfigNode::fail(const std::string& key, const std::string& expected) const
   throw ConfigError(location(key), join_key(impl_->key_path, key), expected);
 }
 
-void ConfigNode::mark_used(const std::string& key) const {
-  impl_->used->insert(join_key(impl_->key_path, key));
+void ConfigNodeAccess::mark_used(const ConfigNode& node, const std::string& key) {
+  node.impl_->used->insert(join_key(node.impl_->key_path, key));
 }
 
 ConfigNode ConfigNode::child(const std::string& key) const {
   if (!impl_->node.IsMap()) throw ConfigError(location(), impl_->key_path, "expected a map");
   if (!has(key)) fail(key, "missing required key");
-  mark_used(key);
-  return make_config_node(impl_->node[key], impl_->file, impl_->base_dir,
+  ConfigNodeAccess::mark_used(*this, key);
+  return ConfigNodeAccess::make(impl_->node[key], impl_->file, impl_->base_dir,
                           join_key(impl_->key_path, key), impl_->used);
 }
 
@@ -93,7 +93,7 @@ ConfigNode ConfigNode::element(std::size_t i) const {
                                                        std::to_string(i + 1) + " elements");
   const std::string path = impl_->key_path + "[" + std::to_string(i) + "]";
   impl_->used->insert(path);
-  return make_config_node(impl_->node[i], impl_->file, impl_->base_dir, path, impl_->used);
+  return ConfigNodeAccess::make(impl_->node[i], impl_->file, impl_->base_dir, path, impl_->used);
 }
 
 namespace {
@@ -130,7 +130,7 @@ std::string ConfigNode::as_string() const {
 
 double ConfigNode::number(const std::string& key) const {
   if (!has(key)) fail(key, "missing required key (a number)");
-  mark_used(key);
+  ConfigNodeAccess::mark_used(*this, key);
   return scalar_number(impl_->node[key], *this, key);
 }
 
@@ -160,7 +160,7 @@ double ConfigNode::non_negative(const std::string& key, double default_value) co
 
 long ConfigNode::integer(const std::string& key) const {
   if (!has(key)) fail(key, "missing required key (an integer)");
-  mark_used(key);
+  ConfigNodeAccess::mark_used(*this, key);
   const YAML::Node node = impl_->node[key];
   if (!node.IsScalar()) fail(key, "expected an integer");
   try {
@@ -176,7 +176,7 @@ long ConfigNode::integer(const std::string& key, long default_value) const {
 
 bool ConfigNode::boolean(const std::string& key) const {
   if (!has(key)) fail(key, "missing required key (true or false)");
-  mark_used(key);
+  ConfigNodeAccess::mark_used(*this, key);
   const YAML::Node node = impl_->node[key];
   if (!node.IsScalar()) fail(key, "expected true or false");
   try {
@@ -192,7 +192,7 @@ bool ConfigNode::boolean(const std::string& key, bool default_value) const {
 
 std::string ConfigNode::string(const std::string& key) const {
   if (!has(key)) fail(key, "missing required key (a string)");
-  mark_used(key);
+  ConfigNodeAccess::mark_used(*this, key);
   const YAML::Node node = impl_->node[key];
   if (!node.IsScalar()) fail(key, "expected a string");
   return node.Scalar();
@@ -204,7 +204,7 @@ std::string ConfigNode::string(const std::string& key, const std::string& defaul
 
 std::vector<double> ConfigNode::numbers(const std::string& key) const {
   if (!has(key)) fail(key, "missing required key (a list of numbers)");
-  mark_used(key);
+  ConfigNodeAccess::mark_used(*this, key);
   const YAML::Node node = impl_->node[key];
   std::vector<double> out;
   if (node.IsScalar()) {
@@ -244,35 +244,6 @@ std::filesystem::path ConfigNode::path(const std::string& key) const {
   return p.is_absolute() ? p : (impl_->base_dir / p).lexically_normal();
 }
 
-namespace {
-
-void collect_unused(const YAML::Node& node, const std::string& path,
-                    const std::set<std::string>& used, std::vector<std::string>& out) {
-  if (node.IsMap()) {
-    for (auto it = node.begin(); it != node.end(); ++it) {
-      const std::string p = join_key(path, it->first.Scalar());
-      if (!used.count(p)) {
-        out.push_back(p);
-      } else {
-        collect_unused(it->second, p, used, out);
-      }
-    }
-  } else if (node.IsSequence()) {
-    for (std::size_t i = 0; i < node.size(); ++i) {
-      const std::string p = path + "[" + std::to_string(i) + "]";
-      if (used.count(p)) collect_unused(node[i], p, used, out);
-    }
-  }
-}
-
-}  // namespace
-
-std::vector<std::string> ConfigNode::unused_keys() const {
-  std::vector<std::string> out;
-  collect_unused(impl_->node, impl_->key_path, *impl_->used, out);
-  return out;
-}
-
 ConfigNode parse_config(const std::string& yaml_text, const std::string& file_name) {
   YAML::Node root;
   try {
@@ -281,7 +252,7 @@ ConfigNode parse_config(const std::string& yaml_text, const std::string& file_na
     throw ConfigError(mark_text(file_name, e.mark), "", e.msg);
   }
   const std::filesystem::path base = std::filesystem::path(file_name).parent_path();
-  return make_config_node(root, file_name, base, "", nullptr);
+  return ConfigNodeAccess::make(root, file_name, base, "", nullptr);
 }
 
 ConfigNode load_config_file(const std::filesystem::path& file) {

@@ -35,6 +35,10 @@ install)
            lib/libpntfuse_conformance.a; do
     need_file "$prefix/$f"
   done
+  # The host's side of the SDK (framework/sdk/internal) is not installed and not reachable.
+  [ ! -e "$prefix/include/pntfuse/internal" ] || fail "internal headers were installed"
+  ! grep -rqE 'mark_used|unused_keys|make_config_node|YAML::' "$prefix/include/pntfuse" ||
+    fail "installed headers expose host-only configuration API"
   shopt -s nullglob
   plugins=("$prefix"/lib/pntfuse/plugins/*.so)
   [ ${#plugins[@]} -gt 0 ] || fail "no built-in plugins in $prefix/lib/pntfuse/plugins"

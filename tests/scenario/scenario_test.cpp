@@ -229,6 +229,19 @@ TEST(Scenario, UnknownHostKeysAreRejectedWithASuggestion) {
   }
 }
 
+// Keys never read, at any depth (maps inside read maps, read list elements), in file order;
+// unread subtrees are reported once at their root.
+TEST(Scenario, UnknownKeysAreTheKeysNeverRead) {
+  const ConfigNode root = parse_config("a: 1\nm: {x: 1, typo: 2}\nunread: 3\nl: [{p: 1, q: 2}]\n", "u.yaml");
+  root.number("a");
+  root.child("m").number("x");
+  root.child("l").element(0).number("p");
+  const Failure f = failure_of([&] { reject_unknown_keys(root); });
+  EXPECT_EQ(f.key, "m.typo");
+  EXPECT_EQ(f.where, "u.yaml:2:11");
+  EXPECT_NE(f.what.find("unknown key; also unknown: unread, l[0].q"), std::string::npos) << f.what;
+}
+
 TEST(Scenario, SyntaxErrorsCarryTheParserLine) {
   pntfuse::test::TempDir dir;
   const fs::path file = dir.write("bad.yaml", with_line(kBase, 14, "    active: [{from: 0, to: 10}"));

@@ -46,15 +46,6 @@ TEST(ConfigNode, SyntaxErrorsCarryTheParserPosition) {
   EXPECT_EQ(e.rfind("bad.yaml:", 0), 0u) << e;
 }
 
-TEST(ConfigNode, ReportsKeysNeverRead) {
-  const auto root = parse_config("a: 1\nm: {x: 1, typo: 2}\nunread: 3\nl: [{p: 1, q: 2}]\n", "u.yaml");
-  root.number("a");
-  root.child("m").number("x");
-  root.child("l").element(0).number("p");
-  const std::vector<std::string> expected{"m.typo", "unread", "l[0].q"};
-  EXPECT_EQ(root.unused_keys(), expected);
-}
-
 TEST(ConfigNode, RejectsNonFiniteNumbers) {
   const auto root = parse_config("a: .nan\n", "n.yaml");
   EXPECT_NE(error_of([&] { root.number("a"); }).find("expected a finite number"), std::string::npos);

@@ -6,7 +6,8 @@ add_executable(truth_tests
   trajectory_test.cpp
   truth_csv_test.cpp
   trajgen_test.cpp)
-target_link_libraries(truth_tests PRIVATE pntfuse_runtime_truth GTest::gtest_main pntfuse_warnings)
+target_link_libraries(truth_tests PRIVATE pntfuse_runtime_truth pntfuse_sdk_internal GTest::gtest_main
+  pntfuse_warnings)
 target_compile_definitions(truth_tests PRIVATE ${PNTFUSE_TRUTH_TEST_DEFINITIONS}
   PNTFUSE_TRAJGEN="$<TARGET_FILE:trajgen>")
 add_dependencies(truth_tests trajgen)

@@ -3,6 +3,7 @@
 // the committed CSV is what its profile generates, the Ottawa survey stays on the map, and
 // profile errors carry file:line:col.
 #include <pntfuse/config.hpp>
+#include <pntfuse/internal/config_node.hpp>
 #include <pntfuse/earth.hpp>
 #include <pntfuse/runtime/motion_profile.hpp>
 #include <pntfuse/runtime/trajectory.hpp>

@@ -29,8 +29,6 @@ class PNTFUSE_SDK_API ConfigError : public std::runtime_error {
 
 class PNTFUSE_SDK_API ConfigNode {
  public:
-  struct Impl;
-  explicit ConfigNode(std::shared_ptr<Impl> impl);
   ~ConfigNode();
   ConfigNode(const ConfigNode&);
   ConfigNode& operator=(const ConfigNode&);
@@ -79,20 +77,17 @@ class PNTFUSE_SDK_API ConfigNode {
   std::string location(const std::string& key) const; // of a child key (this node's when absent)
   [[noreturn]] void fail(const std::string& key, const std::string& expected) const;
 
-  // Host bookkeeping: marks a key as consumed / lists keys never read (recursively, dotted).
-  void mark_used(const std::string& key) const;
-  std::vector<std::string> unused_keys() const;
-
-  const Impl& impl() const { return *impl_; }
-
  private:
+  struct Impl;
+  friend struct ConfigNodeAccess;  // the host's side (not part of the SDK)
+  explicit ConfigNode(std::shared_ptr<Impl> impl);
+
   std::shared_ptr<Impl> impl_;
 };
 
-// Parses YAML text (`file_name` is used in locations and to resolve relative paths) or a file.
-// Syntax errors throw ConfigError with the parser's line and column.
+// Parses YAML text (`file_name` is used in locations and to resolve relative paths), e.g. a
+// plugin's node in a unit test. Syntax errors throw ConfigError with the parser's line and column.
 PNTFUSE_SDK_API ConfigNode parse_config(const std::string& yaml_text,
                                         const std::string& file_name = "<string>");
-PNTFUSE_SDK_API ConfigNode load_config_file(const std::filesystem::path& file);
 
 }  // namespace pntfuse

@@ -7,10 +7,9 @@ add_library(pntfuse_runtime_modes STATIC
   src/run_scenario.cpp
   src/schedule.cpp)
 target_include_directories(pntfuse_runtime_modes
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  PRIVATE ${PROJECT_SOURCE_DIR}/framework/sdk)
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(pntfuse_runtime_modes
   PUBLIC pntfuse::sdk pntfuse_runtime_engine pntfuse_runtime_truth pntfuse_runtime_output
          pntfuse_runtime_scenario pntfuse_runtime_report pntfuse_runtime_ins pntfuse_runtime_cli
          Threads::Threads
-  PRIVATE yaml-cpp pntfuse_warnings)
+  PRIVATE pntfuse_sdk_internal pntfuse_warnings)

@@ -4,7 +4,6 @@ add_library(pntfuse_runtime_scenario STATIC
   src/overrides.cpp
   src/resolve_scenario.cpp)
 target_include_directories(pntfuse_runtime_scenario
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  PRIVATE ${PROJECT_SOURCE_DIR}/framework/sdk)
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(pntfuse_runtime_scenario PUBLIC pntfuse::sdk pntfuse_runtime_loader pntfuse_runtime_truth
-  PRIVATE yaml-cpp pntfuse_warnings)
+  PRIVATE pntfuse_sdk_internal pntfuse_warnings)

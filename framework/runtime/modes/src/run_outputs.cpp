@@ -1,6 +1,6 @@
 #include <pntfuse/runtime/run_outputs.hpp>
 
-#include "config_impl.hpp"
+#include <pntfuse/internal/config_node.hpp>
 
 #include <cmath>
 
@@ -140,7 +140,7 @@ void write_summary(const std::filesystem::path& file, const SummaryInputs& in) {
     json.key("active");
     write_windows(json, m.active);
     json.key("config");
-    yaml_to_json(json, m.node.impl().node);
+    yaml_to_json(json, ConfigNodeAccess::impl(m.node).node);
     if (i < in.counts.size()) {
       json.field("updates", static_cast<long long>(in.counts[i].applied));
       json.field("skipped", static_cast<long long>(in.counts[i].skipped));
@@ -165,7 +165,7 @@ void write_summary(const std::filesystem::path& file, const SummaryInputs& in) {
     json.begin_object();
     json.field("label", s.state_blocks[i].label).field("plugin", s.state_blocks[i].plugin);
     json.key("config");
-    yaml_to_json(json, s.state_blocks[i].node.impl().node);
+    yaml_to_json(json, ConfigNodeAccess::impl(s.state_blocks[i].node).node);
     if (const InertialErrorModel* inertial = resolved.state_blocks[i]->inertial()) {
       const ImuErrorModel imu = inertial->imu_model();
       json.key("imu").begin_object();

@@ -2,7 +2,7 @@
 
 #include <pntfuse/runtime/scenario.hpp>
 
-#include "config_impl.hpp"
+#include <pntfuse/internal/config_node.hpp>
 
 #include <algorithm>
 #include <cctype>
@@ -27,7 +27,7 @@ std::string join(const std::vector<std::string>& words) {
 // Optional section: the child map, or nullopt when absent. A present non-map is an error.
 std::optional<ConfigNode> section(const ConfigNode& parent, const std::string& key) {
   if (!parent.has(key)) {
-    parent.mark_used(key);  // an explicitly empty section (`key:` / `key: ~`) is fine
+    ConfigNodeAccess::mark_used(parent, key);  // an explicitly empty section (`key:` / `key: ~`) is fine
     return std::nullopt;
   }
   ConfigNode node = parent.child(key);
@@ -112,7 +112,7 @@ std::vector<TimeWindow> read_windows(const ConfigNode& entry) {
 std::optional<ConfigNode> plugin_list(const ConfigNode& root, const std::string& key, bool required) {
   if (!root.has(key)) {
     if (required) root.fail(key, "missing required key (a list of plugin entries)");
-    root.mark_used(key);
+    ConfigNodeAccess::mark_used(root, key);
     return std::nullopt;
   }
   ConfigNode list = root.child(key);
@@ -159,7 +159,7 @@ YAML::Node read_document(const fs::path& file) {
 Scenario load_scenario(const fs::path& file, const std::vector<std::string>& overrides) {
   YAML::Node yaml = read_document(file);
   for (const std::string& o : overrides) detail::apply_override(yaml, o, file.string());
-  const ConfigNode root = make_config_node(yaml, file.string(), file.parent_path(), "", nullptr);
+  const ConfigNode root = ConfigNodeAccess::make(yaml, file.string(), file.parent_path(), "", nullptr);
 
   Scenario s;
   s.file = file;
@@ -178,7 +178,7 @@ Scenario load_scenario(const fs::path& file, const std::vector<std::string>& ove
       s.plugin_paths.push_back(p.is_absolute() ? p : (file.parent_path() / p).lexically_normal());
     }
   } else {
-    root.mark_used("plugin_paths");
+    ConfigNodeAccess::mark_used(root, "plugin_paths");
   }
 
   read_trajectory(root, s);

@@ -2,7 +2,7 @@
 
 #include <pntfuse/runtime/scenario.hpp>
 
-#include "config_impl.hpp"
+#include <pntfuse/internal/config_node.hpp>
 
 #include <algorithm>
 #include <map>
@@ -43,7 +43,7 @@ std::string plugin_text(const LoadedPluginInfo& info) {
 
 // A key of `node` whose value is the scalar `label`, to point at a wrong block reference.
 std::string key_naming(const ConfigNode& node, const std::string& label) {
-  const YAML::Node& yaml = node.impl().node;
+  const YAML::Node& yaml = ConfigNodeAccess::impl(node).node;
   for (auto it = yaml.begin(); it != yaml.end(); ++it)
     if (it->second.IsScalar() && it->second.Scalar() == label) return it->first.Scalar();
   return "";
@@ -114,14 +114,14 @@ std::string yaml_text(const ConfigNode& node) {
   YAML::Emitter emitter;
   emitter.SetMapFormat(YAML::Flow);
   emitter.SetSeqFormat(YAML::Flow);
-  emitter << node.impl().node;
+  emitter << ConfigNodeAccess::impl(node).node;
   return emitter.c_str();
 }
 
 }  // namespace
 
 void reject_unknown_keys(const ConfigNode& document) {
-  const ConfigNode::Impl& impl = document.impl();
+  const auto& impl = ConfigNodeAccess::impl(document);
   std::vector<UnknownKey> unknown;
   collect_unknown(impl.node, impl.key_path, impl.file, *impl.used, unknown);
   if (unknown.empty()) return;
@@ -180,11 +180,12 @@ ResolvedScenario resolve_scenario(Scenario scenario, PluginLoader& loader, const
   const ConfigNode fusion_node = has_fusion ? document.child("fusion") : document;
   const auto strategy = open_plugin(loader, scenario.fusion.strategy, PluginKind::fusion_strategy,
                                     fusion_node, has_fusion ? "strategy" : "fusion");
+  const auto& doc = ConfigNodeAccess::impl(document);
   const ConfigNode options =
       scenario.fusion.options
           ? *scenario.fusion.options
-          : make_config_node(YAML::Node(YAML::NodeType::Map), document.impl().file,
-                             document.impl().base_dir, "fusion.options", document.impl().used);
+          : ConfigNodeAccess::make(YAML::Node(YAML::NodeType::Map), doc.file, doc.base_dir,
+                                   "fusion.options", doc.used);
   // ConfigNode reads are not thread-safe (yaml-cpp lookups mutate the tree), so creations are
   // serialized; they happen once per Monte Carlo run.
   auto mutex = std::make_shared<std::mutex>();
