@@ -5,6 +5,7 @@ add_library(pntfuse_sdk SHARED
   sdk/earth.cpp
   sdk/plugin.cpp
   sdk/rotation.cpp
+  sdk/sensor_helpers.cpp
   sdk/strapdown.cpp)
 add_library(pntfuse::sdk ALIAS pntfuse_sdk)
 target_include_directories(pntfuse_sdk PUBLIC

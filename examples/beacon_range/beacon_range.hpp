@@ -3,14 +3,15 @@
 // optionally plus a range bias held in a FOGM state block (`bias_block`).
 //   z = |r_vehicle − r_beacon| + b + v,   v ~ N(0, sigma²)   (ECEF, metres)
 #include <pntfuse/measurement_processor.hpp>
+#include <pntfuse/sensor_helpers.hpp>
 
 namespace beacon {
 
 // Everything the range prediction needs, copied into h_of_x so models outlive the call.
 struct RangeGeometry {
   Eigen::Vector3d beacon_ecef_m = Eigen::Vector3d::Zero();
-  int pos_n = 0, pos_e = 1, pos_d = 2;  // indices of the INS position errors in x_touched
-  int bias = -1;                        // index of the range bias in x_touched, −1 without
+  pntfuse::Index3 pos{0, 1, 2};  // indices of the INS position errors in x_touched
+  int bias = -1;                 // index of the range bias in x_touched, −1 without
 };
 
 // Range at the reference corrected by the touched-state estimate x (δp = indicated − true, NED
@@ -31,8 +32,7 @@ class BeaconRange final : public pntfuse::MeasurementProcessor {
 
  private:
   RangeGeometry geometry_;
-  double sigma_m_ = 0.0;
-  int num_touched_ = 0;
+  Eigen::VectorXd sigma_m_ = Eigen::VectorXd::Ones(1);
   std::vector<std::string> labels_;
 };
 

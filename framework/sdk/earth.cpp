@@ -81,4 +81,12 @@ Eigen::Vector3d ned_offset_m(double lat_a_rad, double lon_a_rad, double alt_a_m,
           -(alt_b_m - alt_a_m)};
 }
 
+Geodetic offset_position(const NavSolution& origin, const Eigen::Vector3d& d_ned_m) {
+  const double RN = meridian_radius_m(origin.lat_rad) + origin.alt_m;
+  const double RE = transverse_radius_m(origin.lat_rad) + origin.alt_m;
+  return {origin.lat_rad + d_ned_m.x() / RN,
+          origin.lon_rad + d_ned_m.y() / (RE * std::cos(origin.lat_rad)),
+          origin.alt_m - d_ned_m.z()};
+}
+
 }  // namespace pntfuse::earth

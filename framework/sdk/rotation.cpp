@@ -60,4 +60,23 @@ Eigen::Matrix3d orthonormalize(const Eigen::Matrix3d& C) {
   return svd.matrixU() * svd.matrixV().transpose();
 }
 
+Eigen::Matrix3d so3_left_jacobian(const Eigen::Vector3d& phi) {
+  const double angle = phi.norm();
+  const Eigen::Matrix3d K = skew(phi);
+  if (angle < 1e-5) return Eigen::Matrix3d::Identity() + 0.5 * K + K * K / 6.0;
+  const double a2 = angle * angle;
+  return Eigen::Matrix3d::Identity() + (1.0 - std::cos(angle)) / a2 * K +
+         (angle - std::sin(angle)) / (a2 * angle) * K * K;
+}
+
+Eigen::Matrix3d d_rotate_d_psi(const Eigen::Vector3d& psi, const Eigen::Vector3d& a) {
+  // exp(ψ+δ) a ≈ (I + [J_l δ ×]) exp(ψ) a  ⇒  ∂/∂ψ = −[(exp(ψ) a)×] J_l(ψ).
+  return -skew(exp_so3(psi) * a) * so3_left_jacobian(psi);
+}
+
+Eigen::Matrix3d d_rotate_transposed_d_psi(const Eigen::Vector3d& psi, const Eigen::Vector3d& a) {
+  // exp(ψ)ᵀ = exp(−ψ), so the chain rule on the previous form gives +[(exp(−ψ) a)×] J_l(−ψ).
+  return skew(exp_so3(-psi) * a) * so3_left_jacobian(-psi);
+}
+
 }  // namespace pntfuse

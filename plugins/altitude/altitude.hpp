@@ -3,8 +3,7 @@
 // coordinate, so with δp_d = indicated − true down, true h = ĥ + δp_d:
 //   h(x) = ĥ + δp_d,  H = +1 on pos_d.
 #include <pntfuse/measurement_processor.hpp>
-
-#include "sensor_common.hpp"
+#include <pntfuse/sensor_helpers.hpp>
 
 namespace pntfuse::sensors {
 

@@ -4,15 +4,14 @@
 // (rigid-body kinematics of the sensor point at lever arm l_b; the same lever-arm velocity
 // term as for a GNSS antenna in Groves 2nd ed. ch. 14). C_s^b is the sensor-to-body mounting rotation from
 // `sensor_rotation_rpy_deg` (C_s^b = Rz(yaw) Ry(pitch) Rx(roll)).
-// About the reference with error estimate x (see sensor_common.hpp), C_n^b = Ĉ_n^b exp(−[ψ×]),
+// About the reference with error estimate x (see pntfuse/sensor_helpers.hpp), C_n^b = Ĉ_n^b exp(−[ψ×]),
 // v = v̂ − δv, ω_ib = ω̂_ib + δb_g; H is the exact Jacobian of that h(x):
 //   ∂/∂δv  = −C_b^s C_n^b
 //   ∂/∂ψ   = C_b^s Ĉ_n^b ( [(e^{−ψ} v)×] + [l×][(e^{−ψ} ω_ie)×] ) J_l(−ψ)   (at ψ = 0: C_b^s Ĉ_n^b [v×] + …)
 //   ∂/∂δb_g = −C_b^s [l×]
 // The position dependence of ω_ie^n (≈1e-11 m/s per metre of lever arm and of error) is dropped.
 #include <pntfuse/measurement_processor.hpp>
-
-#include "sensor_common.hpp"
+#include <pntfuse/sensor_helpers.hpp>
 
 namespace pntfuse::sensors {
 

@@ -5,7 +5,7 @@ target_link_libraries(pntfuse_anomaly_map PUBLIC pntfuse::sdk PRIVATE pntfuse_wa
 
 add_library(pntfuse_magnetic_anomaly_model STATIC magnetic_anomaly.cpp)
 target_include_directories(pntfuse_magnetic_anomaly_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pntfuse_magnetic_anomaly_model PUBLIC pntfuse::sdk pntfuse_sensor_common pntfuse_anomaly_map
+target_link_libraries(pntfuse_magnetic_anomaly_model PUBLIC pntfuse::sdk pntfuse_anomaly_map
                       PRIVATE pntfuse_warnings)
 pntfuse_add_plugin(NAME magnetic_anomaly KIND measurement_processor SOURCES register.cpp
                    LINK pntfuse_magnetic_anomaly_model)

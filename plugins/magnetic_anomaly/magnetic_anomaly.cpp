@@ -20,7 +20,7 @@ struct Prediction {
 // the chart of offset_position (radii at the reference), so it is the exact derivative of the value.
 std::optional<Prediction> predict(const anomaly::Map& map, const NavSolution& reference,
                                   const Eigen::Vector2d& dp_ne_m) {
-  const Geodetic p = offset_position(reference, Eigen::Vector3d(-dp_ne_m.x(), -dp_ne_m.y(), 0.0));
+  const earth::Geodetic p = earth::offset_position(reference, Eigen::Vector3d(-dp_ne_m.x(), -dp_ne_m.y(), 0.0));
   const std::optional<anomaly::MapSample> s = map.sample(p.lat_rad * kRadToDeg, p.lon_rad * kRadToDeg);
   if (!s) return std::nullopt;
   const double RN = earth::meridian_radius_m(reference.lat_rad) + reference.alt_m;
@@ -40,10 +40,11 @@ void MagneticAnomalyProcessor::configure(const ConfigNode& config) {
   ins_ = resolve_ins_block(config, context(), kPosition);
   n_touched_ = ins_.size;
   if (config.has("bias_block")) {
-    int index_in_block = -1;
-    n_touched_ += resolve_named_block(config, "bias_block", context(), "value", bias_label_, index_in_block);
-    if (bias_label_ == ins_.label) config.fail("bias_block", "expected a block other than the INS block");
-    bias_index_ = ins_.size + index_in_block;
+    const NamedState bias = resolve_named_block(config, "bias_block", context(), "value");
+    if (bias.label == ins_.label) config.fail("bias_block", "expected a block other than the INS block");
+    bias_label_ = bias.label;
+    n_touched_ += bias.block_size;
+    bias_index_ = ins_.size + bias.index;
   }
   const std::filesystem::path file = config.path("map");
   std::error_code ec;

@@ -2,13 +2,13 @@
 // Scalar magnetometer on an anomaly map (MagNav): z = map(true position) + b + noise (nT), b the
 // optional FOGM map/sensor bias (`bias_block`, state `value`). The map is sampled at the horizontal
 // position only (no upward continuation: the map is taken at flight altitude). With the true
-// position p − δp (sensor_common.hpp):
+// position p − δp (pntfuse/sensor_helpers.hpp):
 //   h(x) = map(p − δp) + b,  H = [−∂map/∂N, −∂map/∂E] on (pos_n, pos_e) (nT/m), +1 on b.
 // Off the map or on NODATA: std::nullopt from generate_model and simulate.
 #include <pntfuse/measurement_processor.hpp>
+#include <pntfuse/sensor_helpers.hpp>
 
 #include "anomaly_map.hpp"
-#include "sensor_common.hpp"
 
 #include <memory>
 

@@ -1,8 +1,7 @@
 #pragma once
 // Velocity wrt Earth in NED: z = v^n + noise, h(x) = v̂^n − δv^n, H = −I on vel.
 #include <pntfuse/measurement_processor.hpp>
-
-#include "sensor_common.hpp"
+#include <pntfuse/sensor_helpers.hpp>
 
 namespace pntfuse::sensors {
 

@@ -38,7 +38,7 @@ std::optional<Measurement> PositionProcessor::simulate(const NavSolution& truth,
                                                        const Eigen::VectorXd& /*true_touched*/,
                                                        Rng& rng) const {
   const Eigen::Vector3d d_ned = truth.C_b_n * lever_arm_b_m_ + gaussian_noise(sigma_ned_m_, rng);
-  const Geodetic fix = offset_position(truth, d_ned);
+  const earth::Geodetic fix = earth::offset_position(truth, d_ned);
   Measurement m;
   m.t_s = truth.t_s;
   m.z = Eigen::Vector3d(fix.lat_rad, fix.lon_rad, fix.alt_m);

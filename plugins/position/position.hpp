@@ -4,8 +4,7 @@
 // of earth::ned_offset_m, so R is diag(σ_N², σ_E², σ_D²) and the numerics stay conditioned:
 //   h(x) = −δp + exp([ψ×]) Ĉ_b^n l_b,  H = [−I | −[(C l)×] J_l(ψ)] on (pos, tilt).
 #include <pntfuse/measurement_processor.hpp>
-
-#include "sensor_common.hpp"
+#include <pntfuse/sensor_helpers.hpp>
 
 namespace pntfuse::sensors {
 

@@ -2,6 +2,7 @@
 // WGS-84 Earth model (Groves, "Principles of GNSS, Inertial, and Multisensor Integrated
 // Navigation Systems", 2nd ed., §2.4 and §2.4.7).
 #include <pntfuse/export.hpp>
+#include <pntfuse/types.hpp>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -35,5 +36,12 @@ PNTFUSE_SDK_API Eigen::Vector3d omega_en_n(double lat_rad, double alt_m, const E
 // Small geodetic offset (b − a) expressed in metres N, E, D at a (exact to first order in the offset).
 PNTFUSE_SDK_API Eigen::Vector3d ned_offset_m(double lat_a_rad, double lon_a_rad, double alt_a_m,
                                              double lat_b_rad, double lon_b_rad, double alt_b_m);
+
+struct Geodetic {
+  double lat_rad = 0.0, lon_rad = 0.0, alt_m = 0.0;
+};
+// The point at NED offset d_ned (m) from `origin` in the local chart of ned_offset_m (its exact
+// inverse: radii of curvature at the origin).
+PNTFUSE_SDK_API Geodetic offset_position(const NavSolution& origin, const Eigen::Vector3d& d_ned_m);
 
 }  // namespace pntfuse::earth

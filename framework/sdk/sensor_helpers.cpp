@@ -1,12 +1,8 @@
-#include "sensor_common.hpp"
-
-#include <pntfuse/earth.hpp>
-#include <pntfuse/rotation.hpp>
+#include <pntfuse/sensor_helpers.hpp>
 
 #include <algorithm>
-#include <cmath>
 
-namespace pntfuse::sensors {
+namespace pntfuse {
 
 namespace {
 
@@ -72,18 +68,20 @@ InsStates resolve_ins_block(const ConfigNode& config, const PluginContext& conte
   return s;
 }
 
-int resolve_named_block(const ConfigNode& config, const std::string& key,
-                        const PluginContext& context, const std::string& state,
-                        std::string& label, int& state_index) {
-  label = config.string(key);
+NamedState resolve_named_block(const ConfigNode& config, const std::string& key,
+                               const PluginContext& context, const std::string& state) {
+  NamedState out;
+  out.label = config.string(key);
   for (const BlockInfo& b : context.blocks) {
-    if (b.label != label) continue;
-    state_index = find_state(b, state);
-    if (state_index < 0)
-      config.fail(key, "state block '" + label + "' has no state named '" + state + "'");
-    return static_cast<int>(b.state_names.size());
+    if (b.label != out.label) continue;
+    out.index = find_state(b, state);
+    if (out.index < 0)
+      config.fail(key, "state block '" + out.label + "' has no state named '" + state + "'");
+    out.block_size = static_cast<int>(b.state_names.size());
+    return out;
   }
-  config.fail(key, "unknown state block label '" + label + "', expected one of: " + block_list(context));
+  config.fail(key, "unknown state block label '" + out.label + "', expected one of: " +
+                       block_list(context));
 }
 
 Eigen::Vector3d gather(const Eigen::VectorXd& x, const Index3& index) {
@@ -96,33 +94,6 @@ Eigen::Vector3d gather(const Eigen::VectorXd& x, const Index3& index) {
 void scatter_columns(Eigen::MatrixXd& H, int row0, const Index3& index, const Eigen::MatrixXd& J) {
   for (int i = 0; i < 3; ++i)
     if (index[i] >= 0) H.block(row0, index[i], J.rows(), 1) += J.col(i);
-}
-
-Geodetic offset_position(const NavSolution& origin, const Eigen::Vector3d& d_ned_m) {
-  const double RN = earth::meridian_radius_m(origin.lat_rad) + origin.alt_m;
-  const double RE = earth::transverse_radius_m(origin.lat_rad) + origin.alt_m;
-  return {origin.lat_rad + d_ned_m.x() / RN,
-          origin.lon_rad + d_ned_m.y() / (RE * std::cos(origin.lat_rad)),
-          origin.alt_m - d_ned_m.z()};
-}
-
-Eigen::Matrix3d so3_left_jacobian(const Eigen::Vector3d& phi) {
-  const double angle = phi.norm();
-  const Eigen::Matrix3d K = skew(phi);
-  if (angle < 1e-5) return Eigen::Matrix3d::Identity() + 0.5 * K + K * K / 6.0;
-  const double a2 = angle * angle;
-  return Eigen::Matrix3d::Identity() + (1.0 - std::cos(angle)) / a2 * K +
-         (angle - std::sin(angle)) / (a2 * angle) * K * K;
-}
-
-Eigen::Matrix3d d_rotate_d_psi(const Eigen::Vector3d& psi, const Eigen::Vector3d& a) {
-  // exp(ψ+δ) a ≈ (I + [J_l δ ×]) exp(ψ) a  ⇒  ∂/∂ψ = −[(exp(ψ) a)×] J_l(ψ).
-  return -skew(exp_so3(psi) * a) * so3_left_jacobian(psi);
-}
-
-Eigen::Matrix3d d_rotate_transposed_d_psi(const Eigen::Vector3d& psi, const Eigen::Vector3d& a) {
-  // exp(ψ)ᵀ = exp(−ψ), so the chain rule on the previous form gives +[(exp(−ψ) a)×] J_l(−ψ).
-  return skew(exp_so3(-psi) * a) * so3_left_jacobian(-psi);
 }
 
 Eigen::Vector3d optional_vector3(const ConfigNode& config, const std::string& key) {
@@ -147,4 +118,4 @@ MeasurementModel with_measurement(MeasurementModel model, const Measurement& mea
   return model;
 }
 
-}  // namespace pntfuse::sensors
+}  // namespace pntfuse
