@@ -3,6 +3,7 @@ add_library(pntfuse_sdk SHARED
   sdk/config.cpp
   sdk/discretize.cpp
   sdk/earth.cpp
+  sdk/fusion_strategy.cpp
   sdk/plugin.cpp
   sdk/rotation.cpp
   sdk/sensor_helpers.cpp

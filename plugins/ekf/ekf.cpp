@@ -1,33 +1,26 @@
 #include "ekf.hpp"
 
-#include "kalman.hpp"
-
-#include <stdexcept>
+#include <pntfuse/kalman.hpp>
 
 namespace pntfuse::fusion {
 
 void Ekf::configure(const ConfigNode&) {}
 
-void Ekf::propagate(const DiscreteDynamics& joint) {
-  const Eigen::Index n = x_.size();
-  check_dynamics(joint, n);
-  Eigen::VectorXd x = joint.propagate ? joint.propagate(x_) : Eigen::VectorXd(joint.Phi * x_);
-  if (x.size() != n) throw std::invalid_argument("propagate: the propagate function returned the wrong size");
-  require_finite(x, "propagated estimate");
-  propagate_covariance(joint.Phi, joint.Qd, P_, work_, P_new_);
-  require_finite(P_new_, "propagated covariance Φ P Φᵀ + Qd");
-  x_.swap(x);
-  P_.swap(P_new_);
+void Ekf::do_propagate(const DiscreteDynamics& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                       Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) {
+  if (joint.propagate) {
+    x_out = joint.propagate(x);
+  } else {
+    x_out.noalias() = joint.Phi * x;
+  }
+  propagate_covariance(joint.Phi, joint.Qd, P, work_, P_out);
 }
 
-UpdateResult Ekf::update(const MeasurementModel& joint) {
-  const Eigen::Index n = x_.size();
-  check_model(joint, n);
-  require_noise_covariance(joint.R);
+UpdateResult Ekf::do_update(const MeasurementModel& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                            Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) {
   const Eigen::MatrixXd& H = joint.H;
-
   UpdateResult out;
-  PHt_.noalias() = P_ * H.transpose();  // n x m
+  PHt_.noalias() = P * H.transpose();  // n x m
   out.S = joint.R;
   out.S.noalias() += H * PHt_;
   symmetrize(out.S);
@@ -36,12 +29,12 @@ UpdateResult Ekf::update(const MeasurementModel& joint) {
 
   // Joseph form evaluated through the rank-m structure of K H (4 m n² instead of 2 n³ flops):
   // W = (I − K H) P = P − K (P Hᵀ)ᵀ;  W (I − K H)ᵀ + K R Kᵀ = W − (W Hᵀ − K R) Kᵀ.
-  P_new_ = P_;
-  P_new_.noalias() -= out.K * PHt_.transpose();
-  WHt_.noalias() = P_new_ * H.transpose();
+  P_out = P;
+  P_out.noalias() -= out.K * PHt_.transpose();
+  WHt_.noalias() = P_out * H.transpose();
   WHt_.noalias() -= out.K * joint.R;
-  P_new_.noalias() -= WHt_ * out.K.transpose();
-  commit_update(joint, joint.h, out, x_, P_, P_new_);
+  P_out.noalias() -= WHt_ * out.K.transpose();
+  apply_gain(joint, joint.h, out, x, x_out);
   return out;
 }
 

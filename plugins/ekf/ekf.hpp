@@ -10,15 +10,19 @@ namespace pntfuse::fusion {
 class Ekf final : public FusionStrategy {
  public:
   void configure(const ConfigNode& config) override;
-  // x ← propagate(x) when given, else Φ x;  P ← Φ P Φᵀ + Qd.
-  void propagate(const DiscreteDynamics& joint) override;
-  // K = P Hᵀ S⁻¹ (Cholesky solve), S = H P Hᵀ + R; x ← x + K (z − h) when z is given;
-  // P ← (I − K H) P (I − K H)ᵀ + K R Kᵀ. State and covariance change only on success.
-  UpdateResult update(const MeasurementModel& joint) override;
 
  private:
+  // x⁺ = propagate(x) when given, else Φ x;  P⁺ = Φ P Φᵀ + Qd.
+  void do_propagate(const DiscreteDynamics& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                    Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) override;
+  // K = P Hᵀ S⁻¹ (Cholesky solve), S = H P Hᵀ + R; x⁺ = x + K (z − h) when z is given;
+  // P⁺ = (I − K H) P (I − K H)ᵀ + K R Kᵀ.
+  UpdateResult do_update(const MeasurementModel& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                         Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) override;
+  std::unique_ptr<FusionStrategy> do_clone() const override { return std::make_unique<Ekf>(*this); }
+
   // Scratch, reused across calls.
-  Eigen::MatrixXd work_, P_new_, PHt_, WHt_;
+  Eigen::MatrixXd work_, PHt_, WHt_;
 };
 
 }  // namespace pntfuse::fusion

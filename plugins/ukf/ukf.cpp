@@ -1,6 +1,6 @@
 #include "ukf.hpp"
 
-#include "kalman.hpp"
+#include <pntfuse/kalman.hpp>
 
 #include <Eigen/Eigenvalues>
 
@@ -57,15 +57,14 @@ Ukf::Weights Ukf::weights(Eigen::Index n) const {
   return w;
 }
 
-Eigen::MatrixXd Ukf::sigma_offsets(double gamma) const {
-  const Eigen::Index n = P_.rows();
-  require_finite(P_, "state covariance");
+Eigen::MatrixXd Ukf::sigma_offsets(const Eigen::MatrixXd& P, double gamma) {
+  const Eigen::Index n = P.rows();
   Eigen::MatrixXd root;
-  const Eigen::LLT<Eigen::MatrixXd> llt(P_);
+  const Eigen::LLT<Eigen::MatrixXd> llt(P);
   if (llt.info() == Eigen::Success) {
     root = llt.matrixL();
   } else {
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(P_);
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(P);
     if (eig.info() != Eigen::Success)
       throw std::runtime_error("numerical breakdown: eigen-decomposition of the state covariance failed");
     const Eigen::VectorXd& values = eig.eigenvalues();  // ascending
@@ -85,49 +84,40 @@ Eigen::MatrixXd Ukf::sigma_offsets(double gamma) const {
   return offsets;
 }
 
-void Ukf::propagate(const DiscreteDynamics& joint) {
-  const Eigen::Index n = x_.size();
-  check_dynamics(joint, n);
+void Ukf::do_propagate(const DiscreteDynamics& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                       Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) {
   if (!joint.propagate) {
-    Eigen::VectorXd x = joint.Phi * x_;
-    require_finite(x, "propagated estimate");
-    propagate_covariance(joint.Phi, joint.Qd, P_, work_, P_new_);
-    require_finite(P_new_, "propagated covariance Φ P Φᵀ + Qd");
-    x_.swap(x);
-    P_.swap(P_new_);
+    x_out.noalias() = joint.Phi * x;
+    propagate_covariance(joint.Phi, joint.Qd, P, work_, P_out);
     return;
   }
+  const Eigen::Index n = x.size();
   const Weights w = weights(n);
-  const Eigen::MatrixXd dX = sigma_offsets(w.gamma);
-  const Eigen::VectorXd y0 = joint.propagate(x_);
+  const Eigen::MatrixXd dX = sigma_offsets(P, w.gamma);
+  const Eigen::VectorXd y0 = joint.propagate(x);
   if (y0.size() != n) throw std::invalid_argument("propagate: the propagate function returned the wrong size");
   Eigen::MatrixXd D(n, 2 * n);
-  for (Eigen::Index i = 0; i < 2 * n; ++i) D.col(i) = joint.propagate(x_ + dX.col(i)) - y0;
+  for (Eigen::Index i = 0; i < 2 * n; ++i) D.col(i) = joint.propagate(x + dX.col(i)) - y0;
   const Moments mo = moments(y0, D, w);
-  P_new_ = joint.Qd;
-  P_new_.noalias() += w.other * (mo.dev * mo.dev.transpose());
-  P_new_.noalias() += w.cov0 * (mo.dev0 * mo.dev0.transpose());
-  symmetrize(P_new_);
-  require_finite(mo.mean, "propagated estimate");
-  require_finite(P_new_, "propagated covariance");
-  x_ = mo.mean;
-  P_.swap(P_new_);
+  P_out = joint.Qd;
+  P_out.noalias() += w.other * (mo.dev * mo.dev.transpose());
+  P_out.noalias() += w.cov0 * (mo.dev0 * mo.dev0.transpose());
+  x_out = mo.mean;
 }
 
-UpdateResult Ukf::update(const MeasurementModel& joint) {
-  const Eigen::Index n = x_.size();
-  check_model(joint, n);
-  require_noise_covariance(joint.R);
+UpdateResult Ukf::do_update(const MeasurementModel& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                            Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) {
+  const Eigen::Index n = x.size();
   const Eigen::Index m = joint.H.rows();
   const Weights w = weights(n);
-  const Eigen::MatrixXd dX = sigma_offsets(w.gamma);
+  const Eigen::MatrixXd dX = sigma_offsets(P, w.gamma);
 
   Eigen::VectorXd z0;
   Eigen::MatrixXd D(m, 2 * n);
   if (joint.h_of_x) {
-    z0 = joint.h_of_x(x_);
+    z0 = joint.h_of_x(x);
     if (z0.size() != m) throw std::invalid_argument("update: h_of_x returned the wrong size");
-    for (Eigen::Index i = 0; i < 2 * n; ++i) D.col(i) = joint.h_of_x(x_ + dX.col(i)) - z0;
+    for (Eigen::Index i = 0; i < 2 * n; ++i) D.col(i) = joint.h_of_x(x + dX.col(i)) - z0;
   } else {
     z0 = joint.h.size() != 0 ? joint.h : Eigen::VectorXd::Zero(m);
     D.noalias() = joint.H * dX;
@@ -144,10 +134,10 @@ UpdateResult Ukf::update(const MeasurementModel& joint) {
   const Eigen::MatrixXd Pxz = w.other * (dX * mo.dev.transpose());  // n x m
   out.K = llt.solve(Pxz.transpose()).transpose();
 
-  P_new_ = P_;
+  P_out = P;
   work_.noalias() = out.K * out.S;
-  P_new_.noalias() -= work_ * out.K.transpose();
-  commit_update(joint, mo.mean, out, x_, P_, P_new_);
+  P_out.noalias() -= work_ * out.K.transpose();
+  apply_gain(joint, mo.mean, out, x, x_out);
   return out;
 }
 

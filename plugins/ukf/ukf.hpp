@@ -25,25 +25,29 @@ namespace pntfuse::fusion {
 class Ukf final : public FusionStrategy {
  public:
   void configure(const ConfigNode& config) override;
-  void propagate(const DiscreteDynamics& joint) override;
-  UpdateResult update(const MeasurementModel& joint) override;
 
   double alpha() const { return alpha_; }
   double beta() const { return beta_; }
   double kappa() const { return kappa_; }
 
  private:
+  void do_propagate(const DiscreteDynamics& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                    Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) override;
+  UpdateResult do_update(const MeasurementModel& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                         Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) override;
+  std::unique_ptr<FusionStrategy> do_clone() const override { return std::make_unique<Ukf>(*this); }
+
   struct Weights {
     double mean0, cov0, other, gamma;  // W0m, W0c, Wi, √(n+λ)
   };
   Weights weights(Eigen::Index n) const;
   // Columns ±γ S_i of n x 2n, S Sᵀ = P.
-  Eigen::MatrixXd sigma_offsets(double gamma) const;
+  static Eigen::MatrixXd sigma_offsets(const Eigen::MatrixXd& P, double gamma);
 
   double alpha_ = 1.0;
   double beta_ = 2.0;
   double kappa_ = 0.0;
-  Eigen::MatrixXd work_, P_new_;
+  Eigen::MatrixXd work_;
 };
 
 }  // namespace pntfuse::fusion

@@ -102,25 +102,35 @@ class ToyProcessor : public pntfuse::MeasurementProcessor {
   double sigma_ = 1.0;
 };
 
-// A Kalman filter with the innovation's sign flipped.
+// A Kalman filter with the innovation's sign flipped, or (no_clone) without a working clone().
 class WrongSignFilter : public pntfuse::FusionStrategy {
  public:
+  explicit WrongSignFilter(bool no_clone = false) : no_clone_(no_clone) {}
   void configure(const pntfuse::ConfigNode&) override {}
-  void propagate(const pntfuse::DiscreteDynamics& d) override {
-    x_ = d.Phi * x_;
-    P_ = d.Phi * P_ * d.Phi.transpose() + d.Qd;
+
+ private:
+  void do_propagate(const pntfuse::DiscreteDynamics& d, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                    Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) override {
+    x_out = d.Phi * x;
+    P_out = d.Phi * P * d.Phi.transpose() + d.Qd;
   }
-  pntfuse::UpdateResult update(const pntfuse::MeasurementModel& m) override {
+  pntfuse::UpdateResult do_update(const pntfuse::MeasurementModel& m, const Eigen::VectorXd& x,
+                                  const Eigen::MatrixXd& P, Eigen::VectorXd& x_out,
+                                  Eigen::MatrixXd& P_out) override {
     pntfuse::UpdateResult r;
-    r.S = m.H * P_ * m.H.transpose() + m.R;
-    r.K = P_ * m.H.transpose() * r.S.inverse();
+    r.S = m.H * P * m.H.transpose() + m.R;
+    r.K = P * m.H.transpose() * r.S.inverse();
     if (m.z.size()) {
       r.innovation = m.z - m.h;
-      x_ -= r.K * r.innovation;
+      x_out = x - r.K * r.innovation;
     }
-    P_ = P_ - r.K * r.S * r.K.transpose();
+    P_out = P - r.K * r.S * r.K.transpose();
     return r;
   }
+  std::unique_ptr<pntfuse::FusionStrategy> do_clone() const override {
+    return no_clone_ ? nullptr : std::make_unique<WrongSignFilter>(*this);
+  }
+  bool no_clone_;
 };
 
 std::vector<pntfuse::BlockInfo> toy_blocks() { return {{"toy", "toy", {"x1", "x2"}, false}}; }
@@ -195,4 +205,11 @@ TEST(ConformanceKit, CatchesAWrongKalmanUpdate) {
   });
   EXPECT_NE(failures.find("estimate after update"), std::string::npos);
   EXPECT_EQ(failures.find("gain K"), std::string::npos);  // the gain itself is right
+  const std::string no_clone = failures_of([] {
+    WrongSignFilter filter(true);
+    kit::check_fusion_strategy(filter);
+  });
+  EXPECT_NE(no_clone.find("clone() threw: fusion strategy '': clone() must return a new instance"),
+            std::string::npos)
+      << no_clone;
 }

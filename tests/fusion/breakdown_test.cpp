@@ -118,5 +118,71 @@ TEST(UkfOptions, DefaultsAndValidation) {
   }
 }
 
+// The base commits a strategy's new x and P only when they are of the right size, finite and
+// (P) symmetric; otherwise the call throws naming what is wrong and the state stays.
+class FlawedStrategy final : public FusionStrategy {
+ public:
+  enum class Flaw { none, wrong_size, nan_estimate, asymmetric, gain_shape };
+  Flaw flaw = Flaw::none;
+  void configure(const ConfigNode&) override {}
+
+ private:
+  void do_propagate(const DiscreteDynamics& d, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                    Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) override {
+    x_out = d.Phi * x;
+    P_out = d.Phi * P * d.Phi.transpose() + d.Qd;
+    if (flaw == Flaw::wrong_size) P_out = Eigen::MatrixXd::Identity(3, 3);
+    if (flaw == Flaw::nan_estimate) x_out(0) = std::nan("");
+    if (flaw == Flaw::asymmetric) P_out(0, 1) += 1e-3;
+  }
+  UpdateResult do_update(const MeasurementModel& m, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                         Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) override {
+    UpdateResult r;
+    r.S = m.H * P * m.H.transpose() + m.R;
+    r.K = P * m.H.transpose() * r.S.inverse();
+    if (flaw == Flaw::gain_shape) r.K.resize(1, 1);
+    x_out = x;
+    P_out = P;
+    return r;
+  }
+  std::unique_ptr<FusionStrategy> do_clone() const override { return std::make_unique<FlawedStrategy>(*this); }
+};
+
+TEST(FusionStrategyBase, CommitsOnlyCheckedResults) {
+  FlawedStrategy f;
+  f.add_block("blk", Eigen::Vector2d(1.0, 2.0), Eigen::Vector2d(4.0, 1.0).asDiagonal());
+  const Eigen::VectorXd x = f.estimate();
+  const Eigen::MatrixXd P = f.covariance();
+  const DiscreteDynamics identity{Eigen::Matrix2d::Identity(), Eigen::Matrix2d::Zero(), {}, {}};
+  const std::vector<std::pair<FlawedStrategy::Flaw, std::string>> cases = {
+      {FlawedStrategy::Flaw::wrong_size, "propagated covariance of 3 x 3, expected 2 x 2"},
+      {FlawedStrategy::Flaw::nan_estimate, "propagated estimate has non-finite entries"},
+      {FlawedStrategy::Flaw::asymmetric, "propagated covariance that is not symmetric"}};
+  for (const auto& [flaw, message] : cases) {
+    f.flaw = flaw;
+    try {
+      f.propagate(identity);
+      ADD_FAILURE() << message;
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(f.estimate(), x);
+    EXPECT_EQ(f.covariance(), P);
+  }
+  f.flaw = FlawedStrategy::Flaw::gain_shape;
+  EXPECT_THROW(f.update(scalar_model(1.0, 0.0, 1.0, 3.0)), std::logic_error);
+  EXPECT_THROW(f.propagate(DiscreteDynamics{Eigen::Matrix3d::Identity(), Eigen::Matrix3d::Zero(), {}, {}}),
+               std::invalid_argument);
+  EXPECT_THROW(f.set_covariance((Eigen::Matrix2d() << 1.0, 0.5, 0.0, 1.0).finished()), std::invalid_argument);
+  EXPECT_EQ(f.covariance(), P);
+
+  // A clone has the configuration and no states.
+  f.attach(PluginContext{"fusion", nullptr, {}});
+  const std::unique_ptr<FusionStrategy> copy = f.clone();
+  EXPECT_EQ(copy->num_states(), 0);
+  EXPECT_EQ(copy->label(), "fusion");
+  EXPECT_EQ(static_cast<FlawedStrategy&>(*copy).flaw, FlawedStrategy::Flaw::gain_shape);
+}
+
 }  // namespace
 }  // namespace pntfuse

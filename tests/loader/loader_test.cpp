@@ -87,9 +87,10 @@ TEST(PluginLoader, GoodPluginsOfEachKindLoadConfigureAndCompute) {
     EXPECT_EQ(r.measurements[0]->block_labels(), std::vector<std::string>{"blk"});
     block = r.state_blocks[0];
     sensor = r.measurements[0];
-    filter = r.make_strategy();
+    filter = r.clone_strategy();
   }
-  // The loader and the resolved scenario are gone; the instances keep their libraries loaded.
+  // The loader and the resolved scenario (with the configured strategy) are gone; the instances,
+  // the clone too, keep their libraries loaded.
   const std::vector<std::string> messages = logger.messages();
   EXPECT_NE(std::find(messages.begin(), messages.end(), "test_block 'blk' configured"), messages.end())
       << "the plugin did not log through the host's logger";
@@ -109,7 +110,7 @@ TEST(PluginLoader, GoodPluginsOfEachKindLoadConfigureAndCompute) {
   EXPECT_NEAR(filter->covariance()(0, 1), 0.0, 1e-15);
 }
 
-TEST(PluginLoader, MakeStrategyGivesAFreshConfiguredInstancePerCallFromManyThreads) {
+TEST(PluginLoader, CloneStrategyGivesAFreshConfiguredInstancePerCallFromManyThreads) {
   pntfuse::test::TempDir dir;
   dir.write("truth.csv", pntfuse::test::stationary_truth_csv());
   const fs::path file = dir.write("s.yaml", good_scenario());
@@ -117,9 +118,9 @@ TEST(PluginLoader, MakeStrategyGivesAFreshConfiguredInstancePerCallFromManyThrea
   const ResolvedScenario r = resolve_scenario(load_scenario(file), loader, null_logger());
   std::vector<std::shared_ptr<FusionStrategy>> made(8);
   std::vector<std::thread> threads;
-  for (std::size_t i = 0; i < made.size(); ++i) threads.emplace_back([&, i] { made[i] = r.make_strategy(); });
+  for (std::size_t i = 0; i < made.size(); ++i) threads.emplace_back([&, i] { made[i] = r.clone_strategy(); });
   for (std::thread& t : threads) t.join();
-  std::set<const FusionStrategy*> distinct;
+  std::set<const FusionStrategy*> distinct{r.strategy.get()};
   for (const auto& s : made) {
     ASSERT_TRUE(s);
     distinct.insert(s.get());
@@ -130,7 +131,8 @@ TEST(PluginLoader, MakeStrategyGivesAFreshConfiguredInstancePerCallFromManyThrea
     m.R = Eigen::MatrixXd::Constant(1, 1, 0.25);
     EXPECT_NEAR(s->update(m).S(0, 0), 3.0 + 1.0, 1e-12);
   }
-  EXPECT_EQ(distinct.size(), made.size());
+  EXPECT_EQ(distinct.size(), made.size() + 1);
+  EXPECT_EQ(r.strategy->num_states(), 0);
 }
 
 TEST(PluginLoader, SearchPathIsFrontDirsThenEnvironmentThenBesideTheBinary) {

@@ -1,9 +1,15 @@
 #pragma once
-// FusionStrategy: owns the joint estimate and covariance of all blocks and does the algebra.
-// Blocks are added and removed by label; cross-covariances between remaining blocks are kept.
+// FusionStrategy: the filter. The base owns the joint estimate x and covariance P of all blocks;
+// blocks are added and removed by label, cross-covariances between remaining blocks are kept.
 // The engine hands it joint models: Φ, Qd over the whole state (block-diagonal, in block order)
 // and measurement models whose H spans the whole state (columns routed by the engine).
+//
+// Non-virtual interface: propagate() and update() check the model's sizes, let the strategy
+// compute the new x and P from the current ones (do_propagate, do_update) and commit them only
+// when they are finite, of the right size and P symmetric; otherwise they throw and x, P stay.
 #include <pntfuse/plugin.hpp>
+
+#include <memory>
 
 namespace pntfuse {
 
@@ -28,19 +34,44 @@ class PNTFUSE_SDK_API FusionStrategy : public Plugin {
 
   const Eigen::VectorXd& estimate() const { return x_; }
   const Eigen::MatrixXd& covariance() const { return P_; }
-  void set_estimate(const Eigen::VectorXd& x);
-  void set_covariance(const Eigen::MatrixXd& P);
+  void set_estimate(const Eigen::VectorXd& x);    // N, finite (closed-loop feedback)
+  void set_covariance(const Eigen::MatrixXd& P);  // N x N, finite, symmetric
 
-  // Time update with the joint model (N x N).
-  virtual void propagate(const DiscreteDynamics& joint) = 0;
-  // Measurement update; joint.H is m x N. Returns the gain and innovation statistics.
-  virtual UpdateResult update(const MeasurementModel& joint) = 0;
+  // Time update with the joint model (Φ, Qd N x N; propagate, when set, maps N → N).
+  void propagate(const DiscreteDynamics& joint);
+  // Measurement update; joint.H is m x N, R m x m, z and h m or (covariance mode) empty, in which
+  // case only P changes. Returns the gain and innovation statistics.
+  UpdateResult update(const MeasurementModel& joint);
+
+  // A configured copy (context and options) with no blocks: each Monte Carlo run filters with
+  // its own clone of the configured strategy. Called concurrently on one instance.
+  std::unique_ptr<FusionStrategy> clone() const;
 
  protected:
-  Eigen::VectorXd x_;  // N
-  Eigen::MatrixXd P_;  // N x N
+  FusionStrategy() = default;
+  // For do_clone(): copies the context (label, logger, blocks), not the state.
+  FusionStrategy(const FusionStrategy& other);
 
  private:
+  // x (N), P (N x N) are the current estimate and covariance; write the propagated ones into
+  // x_out, P_out (scratch of earlier calls, to be overwritten).
+  virtual void do_propagate(const DiscreteDynamics& joint, const Eigen::VectorXd& x,
+                            const Eigen::MatrixXd& P, Eigen::VectorXd& x_out,
+                            Eigen::MatrixXd& P_out) = 0;
+  // Same for an update; x_out is read only when joint.z is not empty. Returns K (N x m), S (m x m)
+  // and, with z, the innovation (m).
+  virtual UpdateResult do_update(const MeasurementModel& joint, const Eigen::VectorXd& x,
+                                 const Eigen::MatrixXd& P, Eigen::VectorXd& x_out,
+                                 Eigen::MatrixXd& P_out) = 0;
+  // A new instance of the concrete class with this one's configuration, normally
+  // `return std::make_unique<MyFilter>(*this);` (the base's copy leaves the state out).
+  virtual std::unique_ptr<FusionStrategy> do_clone() const = 0;
+
+  // Checks x_out_ (when `with_estimate`) and P_out_ and swaps them in; `what` names them.
+  void commit(bool with_estimate, const char* what);
+
+  Eigen::VectorXd x_, x_out_;  // N
+  Eigen::MatrixXd P_, P_out_;  // N x N
   std::vector<std::string> labels_;
   std::vector<int> sizes_;
 };

@@ -4,6 +4,7 @@
 #include <pntfuse/discretize.hpp>
 #include <pntfuse/earth.hpp>
 #include <pntfuse/fusion_strategy.hpp>
+#include <pntfuse/kalman.hpp>
 #include <pntfuse/logging.hpp>
 #include <pntfuse/measurement_processor.hpp>
 #include <pntfuse/plugin.hpp>

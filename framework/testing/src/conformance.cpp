@@ -473,8 +473,14 @@ void expect_config_rejected(const PluginFactory& make, const PluginContext& cont
   }
 }
 
-void check_fusion_strategy(FusionStrategy& strategy, const StrategyChecks& checks) {
-  SCOPED_TRACE("fusion strategy '" + strategy.label() + "'");
+namespace {
+
+// The closed-form checks of check_fusion_strategy on one fresh (state-empty) strategy.
+void exercise_strategy(FusionStrategy& strategy, const StrategyChecks& checks) {
+  if (strategy.num_states() != 0) {
+    ADD_FAILURE() << "the strategy already holds " << strategy.num_states() << " states";
+    return;
+  }
   const int na = checks.block_a_states, nb = checks.block_b_states, N = na + nb;
   const int m = checks.measurements;
   Rng rng(checks.seed);
@@ -543,6 +549,25 @@ void check_fusion_strategy(FusionStrategy& strategy, const StrategyChecks& check
   expect_near("estimate after remove_block", strategy.estimate(), x.tail(nb), checks.rel_tol);
   expect_near("covariance after remove_block (kept block and cross terms)", strategy.covariance(),
               P.bottomRightCorner(nb, nb), checks.rel_tol);
+}
+
+}  // namespace
+
+void check_fusion_strategy(FusionStrategy& strategy, const StrategyChecks& checks) {
+  SCOPED_TRACE("fusion strategy '" + strategy.label() + "'");
+  exercise_strategy(strategy, checks);
+  // Each Monte Carlo run filters with a clone of the configured strategy: taken here from one
+  // that holds states, it must have none and the same label, and pass the same checks.
+  std::unique_ptr<FusionStrategy> copy;
+  try {
+    copy = strategy.clone();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "clone() threw: " << e.what();
+    return;
+  }
+  SCOPED_TRACE("its clone()");
+  EXPECT_EQ(copy->label(), strategy.label()) << "clone() lost the context";
+  exercise_strategy(*copy, checks);
 }
 
 }  // namespace pntfuse::testing

@@ -62,22 +62,24 @@ std::optional<Measurement> TestSensor::simulate(const NavSolution& truth, const 
 
 void TestFilter::configure(const ConfigNode& config) { scale_R_ = config.positive("scale_R", 1.0); }
 
-void TestFilter::propagate(const DiscreteDynamics& joint) {
-  x_ = joint.Phi * x_;
-  P_ = joint.Phi * P_ * joint.Phi.transpose() + joint.Qd;
+void TestFilter::do_propagate(const DiscreteDynamics& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                              Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) {
+  x_out = joint.Phi * x;
+  P_out = joint.Phi * P * joint.Phi.transpose() + joint.Qd;
 }
 
-UpdateResult TestFilter::update(const MeasurementModel& joint) {
+UpdateResult TestFilter::do_update(const MeasurementModel& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                                   Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) {
   const Eigen::MatrixXd R = scale_R_ * joint.R;
   UpdateResult result;
-  result.S = joint.H * P_ * joint.H.transpose() + R;
-  result.K = P_ * joint.H.transpose() * result.S.inverse();
+  result.S = joint.H * P * joint.H.transpose() + R;
+  result.K = P * joint.H.transpose() * result.S.inverse();
   if (joint.z.size() > 0) {
     result.innovation = joint.z - joint.h;
-    x_ += result.K * result.innovation;
+    x_out = x + result.K * result.innovation;
   }
-  const Eigen::MatrixXd I_KH = Eigen::MatrixXd::Identity(P_.rows(), P_.cols()) - result.K * joint.H;
-  P_ = I_KH * P_ * I_KH.transpose() + result.K * R * result.K.transpose();
+  const Eigen::MatrixXd I_KH = Eigen::MatrixXd::Identity(P.rows(), P.cols()) - result.K * joint.H;
+  P_out = I_KH * P * I_KH.transpose() + result.K * R * result.K.transpose();
   return result;
 }
 

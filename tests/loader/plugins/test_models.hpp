@@ -42,11 +42,15 @@ class TestSensor : public MeasurementProcessor {
 class TestFilter : public FusionStrategy {
  public:
   void configure(const ConfigNode& config) override;
-  void propagate(const DiscreteDynamics& joint) override;
-  UpdateResult update(const MeasurementModel& joint) override;
   double scale_R() const { return scale_R_; }
 
  private:
+  void do_propagate(const DiscreteDynamics& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                    Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) override;
+  UpdateResult do_update(const MeasurementModel& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                         Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) override;
+  std::unique_ptr<FusionStrategy> do_clone() const override { return std::make_unique<TestFilter>(*this); }
+
   double scale_R_ = 1.0;
 };
 

@@ -1,7 +1,8 @@
 #include <pntfuse/runtime/engine.hpp>
 
+#include <pntfuse/kalman.hpp>
+
 #include <algorithm>
-#include <cmath>
 #include <utility>
 
 namespace pntfuse::runtime {
@@ -31,20 +32,8 @@ std::string shape(const Eigen::MatrixXd& M) {
   return std::to_string(M.rows()) + " x " + std::to_string(M.cols());
 }
 
-// Symmetric to 1e-9 relative to the largest entry (plugins may build R, Qd with rounding).
-bool is_symmetric(const Eigen::MatrixXd& M) {
-  const Eigen::Index n = M.rows();
-  double scale = 0.0;
-  for (Eigen::Index c = 0; c < n; ++c)
-    for (Eigen::Index r = 0; r < n; ++r) scale = std::max(scale, std::abs(M(r, c)));
-  const double tol = 1e-9 * scale;
-  for (Eigen::Index c = 0; c < n; ++c)
-    for (Eigen::Index r = c + 1; r < n; ++r)
-      if (std::abs(M(r, c) - M(c, r)) > tol) return false;
-  return true;
-}
-
-// Throws PluginCallError unless M is a finite, symmetric n x n matrix.
+// Throws PluginCallError unless M is a finite, symmetric n x n matrix (symmetric to 1e-9 of its
+// largest entry: plugins may build R, Qd with rounding).
 void require_covariance(const std::string& who, const char* what, const Eigen::MatrixXd& M,
                         Eigen::Index n) {
   if (M.rows() != n || M.cols() != n)

@@ -272,8 +272,7 @@ std::shared_ptr<Plugin> PluginLibrary::create_plugin(PluginContext context,
   if (!raw)
     throw PluginError(who + ": the plugin's constructor failed: " +
                       (error[0] ? std::string(error) : std::string("no reason given")));
-  // The deleter keeps the library loaded for as long as the instance lives.
-  std::shared_ptr<Plugin> plugin(raw, [impl = impl_](Plugin* p) { delete p; });
+  std::shared_ptr<Plugin> plugin = own(raw);
   plugin->attach(std::move(context));
 
   // Messages are copied out of the handlers before anything is thrown, so that no exception
@@ -294,6 +293,16 @@ std::shared_ptr<Plugin> PluginLibrary::create_plugin(PluginContext context,
     throw ConfigError(config.location(), config.key_path(),
                       "configuring " + who + " failed: " + failure);
   return plugin;
+}
+
+std::shared_ptr<Plugin> PluginLibrary::own(Plugin* plugin) const {
+  return std::shared_ptr<Plugin>(plugin, [impl = impl_](Plugin* p) { delete p; });
+}
+
+std::shared_ptr<FusionStrategy> PluginLibrary::clone(const FusionStrategy& prototype) const {
+  std::unique_ptr<FusionStrategy> copy = prototype.clone();
+  FusionStrategy* strategy = copy.get();
+  return std::shared_ptr<FusionStrategy>(own(copy.release()), strategy);
 }
 
 }  // namespace pntfuse::runtime

@@ -40,7 +40,7 @@ CovarianceResult run_covariance_analysis(const ResolvedScenario& scenario, const
   const std::vector<TimelineEvent> timeline =
       build_timeline(options, span.file_t0_s, span.t_start_s, span.t_end_s);
 
-  FusionEngine engine(const_blocks(scenario), const_processors(scenario), scenario.make_strategy());
+  FusionEngine engine(const_blocks(scenario), const_processors(scenario), scenario.clone_strategy());
   const Eigen::Index n = engine.num_states();
 
   std::optional<ErrorBudget> budget;

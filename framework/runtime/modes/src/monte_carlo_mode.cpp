@@ -233,7 +233,7 @@ MonteCarloRunTrace simulate_run(const Shared& sh, long run) {
 
   Rng rng = run_rng(s.monte_carlo.seed, run);
   const StandardNormal normal;
-  FusionEngine engine(sh.blocks, sh.processors, sh.scenario->make_strategy());
+  FusionEngine engine(sh.blocks, sh.processors, sh.scenario->clone_strategy());
   FusionStrategy& filter = engine.strategy();
 
   // Initial errors, block order; random-process blocks: their true state.

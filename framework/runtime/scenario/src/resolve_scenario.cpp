@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <map>
-#include <mutex>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -186,15 +185,8 @@ ResolvedScenario resolve_scenario(Scenario scenario, PluginLoader& loader, const
           ? *scenario.fusion.options
           : ConfigNodeAccess::make(YAML::Node(YAML::NodeType::Map), doc.file, doc.base_dir,
                                    "fusion.options", doc.used);
-  // ConfigNode reads are not thread-safe (yaml-cpp lookups mutate the tree), so creations are
-  // serialized; they happen once per Monte Carlo run.
-  auto mutex = std::make_shared<std::mutex>();
-  const Logger* log = &logger;
-  r.make_strategy = [strategy, options, blocks, mutex, log]() {
-    std::lock_guard<std::mutex> lock(*mutex);
-    return create_plugin<FusionStrategy>(*strategy, PluginContext{"fusion", log, blocks}, options);
-  };
-  r.make_strategy();  // configures once now, so that bad options fail before anything runs
+  r.strategy = create_plugin<FusionStrategy>(*strategy, PluginContext{"fusion", &logger, blocks}, options);
+  r.strategy_library = strategy;
   r.strategy_plugin = strategy->info();
 
   reject_unknown_keys(document);

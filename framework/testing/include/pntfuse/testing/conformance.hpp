@@ -134,7 +134,8 @@ struct StrategyChecks {
 
 // On a fresh, configured strategy with linear models: add_block (layout, x0, P0), propagate
 // (Φx, ΦPΦᵀ + Qd), update with z (Kalman gain, innovation, S, x⁺, P⁺ of the closed form) and
-// without z (covariance mode: P⁺ only, estimate unchanged), remove_block (the rest of P kept).
+// without z (covariance mode: P⁺ only, estimate unchanged), remove_block (the rest of P kept);
+// then the same on its clone() (which must have no states and the same label).
 void check_fusion_strategy(FusionStrategy& strategy, const StrategyChecks& checks = {});
 
 }  // namespace pntfuse::testing

@@ -3,6 +3,7 @@
 // Boost.DLL (RTLD_NOW | RTLD_LOCAL), checks its handshake and creates configured instances that
 // keep their library loaded. All loading happens on the main thread.
 #include <pntfuse/config.hpp>
+#include <pntfuse/fusion_strategy.hpp>
 #include <pntfuse/logging.hpp>
 #include <pntfuse/plugin.hpp>
 
@@ -80,12 +81,18 @@ class PluginLibrary {
   template <class T>
   std::shared_ptr<T> create(PluginContext context, const ConfigNode& config) const;
 
+  // FusionStrategy::clone() of `prototype`, an instance created by this library: a configured
+  // copy with no states that, like `create`'s instances, keeps the library loaded. Thread-safe.
+  std::shared_ptr<FusionStrategy> clone(const FusionStrategy& prototype) const;
+
   struct Impl;
   explicit PluginLibrary(std::unique_ptr<Impl> impl, LoadedPluginInfo info);
   ~PluginLibrary();
 
  private:
   std::shared_ptr<Plugin> create_plugin(PluginContext context, const ConfigNode& config) const;
+  // Owns an instance of this library's: its deleter keeps the library loaded until it has run.
+  std::shared_ptr<Plugin> own(Plugin* plugin) const;
   std::shared_ptr<Impl> impl_;
   LoadedPluginInfo info_;
 };

@@ -11,7 +11,6 @@
 
 #include <cstdint>
 #include <filesystem>
-#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -105,8 +104,11 @@ struct ResolvedScenario {
   std::vector<LoadedPluginInfo> block_plugins;                        // parallel to state_blocks
   std::vector<LoadedPluginInfo> measurement_plugins;                  // parallel to measurements
   LoadedPluginInfo strategy_plugin;
-  // A new configured FusionStrategy instance per call (one per Monte Carlo run); thread-safe.
-  std::function<std::shared_ptr<FusionStrategy>()> make_strategy;
+  // The configured fusion strategy; runs never use it directly but each filters with its own
+  // clone_strategy(): a configured copy with no states, keeping the plugin loaded. Thread-safe.
+  std::shared_ptr<const FusionStrategy> strategy;
+  std::shared_ptr<const PluginLibrary> strategy_library;
+  std::shared_ptr<FusionStrategy> clone_strategy() const { return strategy_library->clone(*strategy); }
 };
 
 // Loads every plugin (the scenario's plugin_paths first in the search path), attaches and

@@ -1,0 +1,34 @@
+#pragma once
+// Kalman algebra for FusionStrategy implementations (the built-in ekf and ukf use it): linear
+// covariance propagation, the innovation factorization and the estimate step of an update.
+// Numerical breakdown throws std::runtime_error("numerical breakdown: ...").
+#include <pntfuse/export.hpp>
+#include <pntfuse/fusion_strategy.hpp>
+
+#include <Eigen/Cholesky>
+
+namespace pntfuse {
+
+// P_out = Φ P Φᵀ + Qd (all N x N); `work` is scratch.
+PNTFUSE_SDK_API void propagate_covariance(const Eigen::MatrixXd& Phi, const Eigen::MatrixXd& Qd,
+                                          const Eigen::MatrixXd& P, Eigen::MatrixXd& work,
+                                          Eigen::MatrixXd& P_out);
+
+// M ← (M + Mᵀ)/2 in place.
+PNTFUSE_SDK_API void symmetrize(Eigen::MatrixXd& M);
+
+// Square, with |M_rc − M_cr| ≤ rel_tol · max(scale, max|M|) for every pair: symmetric up to the
+// rounding of the products that built it (`scale`: the size of their terms, when larger than M).
+PNTFUSE_SDK_API bool is_symmetric(const Eigen::MatrixXd& M, double rel_tol = 1e-9, double scale = 0.0);
+
+// Cholesky factor of the innovation covariance S (m x m); throws when S has non-finite entries
+// or is not positive definite (naming its smallest eigenvalue).
+PNTFUSE_SDK_API Eigen::LLT<Eigen::MatrixXd> factor_innovation(const Eigen::MatrixXd& S);
+
+// The estimate step of an update with gain out.K (N x m): when the model has a measurement,
+// out.innovation = z − predicted (m) and x_out = x + K·innovation; in covariance mode (z empty)
+// nothing, since the estimate is then left as it is.
+PNTFUSE_SDK_API void apply_gain(const MeasurementModel& joint, const Eigen::VectorXd& predicted,
+                                UpdateResult& out, const Eigen::VectorXd& x, Eigen::VectorXd& x_out);
+
+}  // namespace pntfuse

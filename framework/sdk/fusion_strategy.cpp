@@ -1,0 +1,246 @@
+// FusionStrategy's non-virtual interface (sizes in, checked state out) and the Kalman algebra
+// of kalman.hpp.
+#include <pntfuse/fusion_strategy.hpp>
+#include <pntfuse/kalman.hpp>
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace pntfuse {
+
+namespace {
+
+std::string shape(const Eigen::MatrixXd& M) {
+  return std::to_string(M.rows()) + " x " + std::to_string(M.cols());
+}
+
+double max_abs(const Eigen::MatrixXd& M) { return M.size() ? M.cwiseAbs().maxCoeff() : 0.0; }
+
+std::string square(Eigen::Index n) { return std::to_string(n) + " x " + std::to_string(n); }
+
+double min_eigenvalue(const Eigen::MatrixXd& M) {
+  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M, Eigen::EigenvaluesOnly).eigenvalues()(0);
+}
+
+void require_finite(const Eigen::MatrixXd& M, const std::string& what, const char* kept) {
+  if (!M.allFinite())
+    throw std::runtime_error("numerical breakdown: " + what +
+                             " has non-finite entries (NaN or Inf); the " + kept + " was left unchanged");
+}
+
+// Φ and Qd must be n x n.
+void check_dynamics(const DiscreteDynamics& joint, Eigen::Index n) {
+  if (joint.Phi.rows() != n || joint.Phi.cols() != n || joint.Qd.rows() != n || joint.Qd.cols() != n)
+    throw std::invalid_argument("propagate: Phi is " + shape(joint.Phi) + " and Qd " +
+                                shape(joint.Qd) + ", expected " + square(n));
+}
+
+// H must be m x n (m >= 1), R m x m; z empty or m with h m; h empty or m.
+void check_model(const MeasurementModel& joint, Eigen::Index n) {
+  const Eigen::Index m = joint.H.rows();
+  if (m == 0 || joint.H.cols() != n)
+    throw std::invalid_argument("update: H is " + shape(joint.H) + ", expected m x " +
+                                std::to_string(n) + " with m >= 1");
+  if (joint.R.rows() != m || joint.R.cols() != m)
+    throw std::invalid_argument("update: R is " + shape(joint.R) + ", expected " + square(m));
+  if (joint.z.size() != 0 && (joint.z.size() != m || joint.h.size() != m))
+    throw std::invalid_argument("update: z has " + std::to_string(joint.z.size()) + " and h " +
+                                std::to_string(joint.h.size()) + " entries, expected " +
+                                std::to_string(m));
+  if (joint.h.size() != 0 && joint.h.size() != m)
+    throw std::invalid_argument("update: h has " + std::to_string(joint.h.size()) +
+                                " entries, expected " + std::to_string(m));
+}
+
+// Throws unless R is finite and positive semi-definite (with its smallest eigenvalue).
+void require_noise_covariance(const Eigen::MatrixXd& R) {
+  require_finite(R, "measurement noise covariance R", "state");
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(R);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) {
+    std::ostringstream msg;
+    msg << "numerical breakdown: measurement noise covariance R is not positive semi-definite "
+           "(smallest eigenvalue "
+        << min_eigenvalue(R) << ")";
+    throw std::runtime_error(msg.str());
+  }
+}
+
+// What a strategy hands back must be of the promised size (a bug in the strategy otherwise).
+void require_shape(const Eigen::MatrixXd& M, Eigen::Index rows, Eigen::Index cols, const std::string& what) {
+  if (M.rows() != rows || M.cols() != cols)
+    throw std::logic_error("the strategy returned " + what + " of " + shape(M) + ", expected " +
+                           std::to_string(rows) + " x " + std::to_string(cols));
+}
+
+}  // namespace
+
+FusionStrategy::~FusionStrategy() = default;
+
+FusionStrategy::FusionStrategy(const FusionStrategy& other) : Plugin() { attach(other.context()); }
+
+void FusionStrategy::add_block(const std::string& label, const Eigen::VectorXd& x0,
+                               const Eigen::MatrixXd& P0) {
+  if (std::find(labels_.begin(), labels_.end(), label) != labels_.end())
+    throw std::invalid_argument("block '" + label + "' is already in the filter");
+  if (P0.rows() != x0.size() || P0.cols() != x0.size())
+    throw std::invalid_argument("block '" + label + "': P0 is not " + square(x0.size()));
+  if (!x0.allFinite() || !P0.allFinite() || !is_symmetric(P0))
+    throw std::invalid_argument("block '" + label + "': x0 and P0 must be finite, P0 symmetric");
+  const Eigen::Index n = x_.size();
+  const Eigen::Index m = x0.size();
+  Eigen::VectorXd x(n + m);
+  x << x_, x0;
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n + m, n + m);
+  P.topLeftCorner(n, n) = P_;
+  P.bottomRightCorner(m, m) = P0;
+  x_ = std::move(x);
+  P_ = std::move(P);
+  labels_.push_back(label);
+  sizes_.push_back(static_cast<int>(m));
+}
+
+void FusionStrategy::remove_block(const std::string& label) {
+  const int offset = block_offset(label);
+  const int size = block_size(label);
+  const int n = num_states();
+  std::vector<int> keep;
+  for (int i = 0; i < n; ++i)
+    if (i < offset || i >= offset + size) keep.push_back(i);
+  Eigen::VectorXd x(keep.size());
+  Eigen::MatrixXd P(keep.size(), keep.size());
+  for (std::size_t r = 0; r < keep.size(); ++r) {
+    x(r) = x_(keep[r]);
+    for (std::size_t c = 0; c < keep.size(); ++c) P(r, c) = P_(keep[r], keep[c]);
+  }
+  x_ = std::move(x);
+  P_ = std::move(P);
+  const auto it = std::find(labels_.begin(), labels_.end(), label);
+  sizes_.erase(sizes_.begin() + (it - labels_.begin()));
+  labels_.erase(it);
+}
+
+int FusionStrategy::block_offset(const std::string& label) const {
+  int offset = 0;
+  for (std::size_t i = 0; i < labels_.size(); ++i) {
+    if (labels_[i] == label) return offset;
+    offset += sizes_[i];
+  }
+  throw std::out_of_range("no block '" + label + "' in the filter");
+}
+
+int FusionStrategy::block_size(const std::string& label) const {
+  for (std::size_t i = 0; i < labels_.size(); ++i)
+    if (labels_[i] == label) return sizes_[i];
+  throw std::out_of_range("no block '" + label + "' in the filter");
+}
+
+void FusionStrategy::set_estimate(const Eigen::VectorXd& x) {
+  if (x.size() != x_.size()) throw std::invalid_argument("set_estimate: wrong size");
+  if (!x.allFinite()) throw std::invalid_argument("set_estimate: non-finite entries");
+  x_ = x;
+}
+
+void FusionStrategy::set_covariance(const Eigen::MatrixXd& P) {
+  if (P.rows() != x_.size() || P.cols() != x_.size())
+    throw std::invalid_argument("set_covariance: wrong size");
+  if (!P.allFinite() || !is_symmetric(P))
+    throw std::invalid_argument("set_covariance: expected a finite symmetric matrix");
+  P_ = P;
+}
+
+void FusionStrategy::propagate(const DiscreteDynamics& joint) {
+  check_dynamics(joint, x_.size());
+  do_propagate(joint, x_, P_, x_out_, P_out_);
+  commit(true, "propagated");
+}
+
+UpdateResult FusionStrategy::update(const MeasurementModel& joint) {
+  const Eigen::Index n = x_.size();
+  check_model(joint, n);
+  require_noise_covariance(joint.R);
+  UpdateResult out = do_update(joint, x_, P_, x_out_, P_out_);
+  const Eigen::Index m = joint.H.rows();
+  require_shape(out.K, n, m, "a gain K");
+  require_shape(out.S, m, m, "an innovation covariance S");
+  require_shape(out.innovation, joint.z.size() ? m : 0, 1, "an innovation");
+  commit(joint.z.size() != 0, "updated");
+  return out;
+}
+
+void FusionStrategy::commit(bool with_estimate, const char* what) {
+  const Eigen::Index n = x_.size();
+  const std::string which(what);
+  if (with_estimate) {
+    require_shape(x_out_, n, 1, "a " + which + " estimate");
+    require_finite(x_out_, which + " estimate", "estimate");
+  }
+  require_shape(P_out_, n, n, "a " + which + " covariance");
+  require_finite(P_out_, which + " covariance", "covariance");
+  // The rounding of the strategy's products scales with the covariance it started from.
+  if (!is_symmetric(P_out_, 1e-9, max_abs(P_)))
+    throw std::logic_error("the strategy returned a " + which + " covariance that is not symmetric");
+  symmetrize(P_out_);
+  if (with_estimate) x_.swap(x_out_);
+  P_.swap(P_out_);
+}
+
+std::unique_ptr<FusionStrategy> FusionStrategy::clone() const {
+  std::unique_ptr<FusionStrategy> copy = do_clone();
+  if (!copy || copy->num_states() != 0)
+    throw std::logic_error("fusion strategy '" + label() + "': clone() must return a new instance with no states");
+  return copy;
+}
+
+void propagate_covariance(const Eigen::MatrixXd& Phi, const Eigen::MatrixXd& Qd,
+                          const Eigen::MatrixXd& P, Eigen::MatrixXd& work, Eigen::MatrixXd& P_out) {
+  work.noalias() = Phi * P;
+  P_out = Qd;
+  P_out.noalias() += work * Phi.transpose();
+}
+
+void symmetrize(Eigen::MatrixXd& M) {
+  const Eigen::Index n = M.rows();
+  for (Eigen::Index c = 0; c < n; ++c)
+    for (Eigen::Index r = c + 1; r < n; ++r) {
+      const double v = 0.5 * (M(r, c) + M(c, r));
+      M(r, c) = v;
+      M(c, r) = v;
+    }
+}
+
+bool is_symmetric(const Eigen::MatrixXd& M, double rel_tol, double scale) {
+  if (M.rows() != M.cols()) return false;
+  const double tol = rel_tol * std::max(scale, max_abs(M));
+  const Eigen::Index n = M.rows();
+  for (Eigen::Index c = 0; c < n; ++c)
+    for (Eigen::Index r = c + 1; r < n; ++r)
+      if (std::abs(M(r, c) - M(c, r)) > tol) return false;
+  return true;
+}
+
+Eigen::LLT<Eigen::MatrixXd> factor_innovation(const Eigen::MatrixXd& S) {
+  require_finite(S, "innovation covariance S", "state");
+  Eigen::LLT<Eigen::MatrixXd> llt(S);
+  if (llt.info() != Eigen::Success) {
+    std::ostringstream msg;
+    msg << "numerical breakdown: innovation covariance S = H P Hᵀ + R is not positive definite "
+           "(smallest eigenvalue "
+        << min_eigenvalue(S) << "); check R and the state covariance";
+    throw std::runtime_error(msg.str());
+  }
+  return llt;
+}
+
+void apply_gain(const MeasurementModel& joint, const Eigen::VectorXd& predicted, UpdateResult& out,
+                const Eigen::VectorXd& x, Eigen::VectorXd& x_out) {
+  if (joint.z.size() == 0) return;
+  out.innovation = joint.z - predicted;
+  x_out = x;
+  x_out.noalias() += out.K * out.innovation;
+}
+
+}  // namespace pntfuse
