@@ -5,9 +5,9 @@ project(beacon_range VERSION 1.0.0 LANGUAGES CXX)
 
 find_package(pntfuse 0.1 REQUIRED)
 
-# beacon_range.so: flags, visibility, output name and install destination come from the SDK.
-pntfuse_add_plugin(NAME beacon_range KIND measurement_processor
-                   SOURCES beacon_range.cpp register.cpp)
+# beacon_range.so: flags, visibility and install destination come from the SDK, the name from
+# PNTFUSE_REGISTER_MEASUREMENT_PROCESSOR in register.cpp.
+pntfuse_add_plugin(SOURCES beacon_range.cpp register.cpp)
 
 # The conformance kit (pntfuse::conformance exists when pntfuse was built with GoogleTest).
 if(TARGET pntfuse::conformance)

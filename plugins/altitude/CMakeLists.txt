@@ -1,4 +1,4 @@
 add_library(pntfuse_altitude_model STATIC altitude.cpp)
 target_include_directories(pntfuse_altitude_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pntfuse_altitude_model PUBLIC pntfuse::sdk PRIVATE pntfuse_warnings)
-pntfuse_add_plugin(NAME altitude KIND measurement_processor SOURCES register.cpp LINK pntfuse_altitude_model)
+pntfuse_add_plugin(SOURCES register.cpp LINK pntfuse_altitude_model)

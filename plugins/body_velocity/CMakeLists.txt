@@ -1,4 +1,4 @@
 add_library(pntfuse_body_velocity_model STATIC body_velocity.cpp)
 target_include_directories(pntfuse_body_velocity_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pntfuse_body_velocity_model PUBLIC pntfuse::sdk PRIVATE pntfuse_warnings)
-pntfuse_add_plugin(NAME body_velocity KIND measurement_processor SOURCES register.cpp LINK pntfuse_body_velocity_model)
+pntfuse_add_plugin(SOURCES register.cpp LINK pntfuse_body_velocity_model)

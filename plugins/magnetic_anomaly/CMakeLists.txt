@@ -7,5 +7,4 @@ add_library(pntfuse_magnetic_anomaly_model STATIC magnetic_anomaly.cpp)
 target_include_directories(pntfuse_magnetic_anomaly_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pntfuse_magnetic_anomaly_model PUBLIC pntfuse::sdk pntfuse_anomaly_map
                       PRIVATE pntfuse_warnings)
-pntfuse_add_plugin(NAME magnetic_anomaly KIND measurement_processor SOURCES register.cpp
-                   LINK pntfuse_magnetic_anomaly_model)
+pntfuse_add_plugin(SOURCES register.cpp LINK pntfuse_magnetic_anomaly_model)

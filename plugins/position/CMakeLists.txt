@@ -1,4 +1,4 @@
 add_library(pntfuse_position_model STATIC position.cpp)
 target_include_directories(pntfuse_position_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pntfuse_position_model PUBLIC pntfuse::sdk PRIVATE pntfuse_warnings)
-pntfuse_add_plugin(NAME position KIND measurement_processor SOURCES register.cpp LINK pntfuse_position_model)
+pntfuse_add_plugin(SOURCES register.cpp LINK pntfuse_position_model)

@@ -100,7 +100,7 @@ TEST(Cli, PluginsWithPathListsTestPluginsAndBrokenOnesWithTheirError) {
   std::size_t test_errors = 0;
   for (const std::string& e : r.err_lines_starting("error: "))
     test_errors += e.find(kTestPlugins.string()) != std::string::npos;
-  EXPECT_EQ(test_errors, 3u) << r.err;  // api version, no factory, missing symbol
+  EXPECT_EQ(test_errors, 4u) << r.err;  // api version, no factory, no destroy, missing symbol
   EXPECT_NE(r.err.find("error: plugin 'bad_api_version' (" + (kTestPlugins / "bad_api_version.so").string()),
             std::string::npos)
       << r.err;

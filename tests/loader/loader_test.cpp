@@ -168,6 +168,7 @@ std::vector<BrokenCase> broken_cases() {
       {"bad_api_version", PluginKind::state_block,
        {"plugin 'bad_api_version'", "plugin API version 42", "this pntfuse has API version 1", "rebuild"}},
       {"bad_no_factory", PluginKind::state_block, {"plugin 'bad_no_factory'", "pntfuse_plugin_create"}},
+      {"bad_no_destroy", PluginKind::state_block, {"plugin 'bad_no_destroy'", "its deleter pntfuse_plugin_destroy"}},
       {"bad_kind", PluginKind::state_block, {"plugin 'bad_kind'", "is a measurement_processor, not a state_block"}},
       {"bad_missing_symbol", PluginKind::state_block,
        {"cannot load plugin 'bad_missing_symbol'", "pntfuse_test_function_nobody_defines"}},
@@ -225,11 +226,11 @@ TEST(PluginLoader, DiscoverReportsGoodAndBrokenPlugins) {
   std::map<std::string, DiscoveredPlugin> found;
   for (DiscoveredPlugin& p : loader.discover())
     if (p.file.parent_path() == kPluginDir) found[p.name] = p;
-  ASSERT_EQ(found.size(), 9u);
+  ASSERT_EQ(found.size(), 10u);
   for (const char* good : {"test_block", "test_sensor", "test_filter", "bad_kind", "bad_configure_throws",
                            "bad_ctor_throws"})
     EXPECT_TRUE(found[good].library) << good << ": " << found[good].error;
-  for (const char* bad : {"bad_api_version", "bad_no_factory", "bad_missing_symbol"}) {
+  for (const char* bad : {"bad_api_version", "bad_no_factory", "bad_no_destroy", "bad_missing_symbol"}) {
     EXPECT_FALSE(found[bad].library) << bad;
     EXPECT_NE(found[bad].error.find(bad), std::string::npos) << found[bad].error;
   }
@@ -241,7 +242,7 @@ TEST(PluginLoader, DiscoverReportsGoodAndBrokenPlugins) {
 TEST(PluginLoaderCli, EveryBrokenPluginGivesOneErrorLineAndExitCode2) {
   pntfuse::test::TempDir dir;
   dir.write("truth.csv", pntfuse::test::stationary_truth_csv());
-  for (const std::string plugin : {"bad_api_version", "bad_no_factory", "bad_kind", "bad_missing_symbol",
+  for (const std::string plugin : {"bad_api_version", "bad_no_factory", "bad_no_destroy", "bad_kind", "bad_missing_symbol",
                                    "bad_ctor_throws", "bad_configure_throws"}) {
     dir.write(plugin + ".yaml", good_scenario(plugin));
     const auto r = pntfuse::test::run_command(kBinary, "validate " + plugin + ".yaml", dir.path());

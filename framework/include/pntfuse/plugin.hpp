@@ -1,9 +1,11 @@
 #pragma once
 // Common base of every plugin, the ABI handshake, and the registration macros.
 //
-// A plugin library (.so) exports exactly two C symbols, defined by PNTFUSE_REGISTER_*:
+// A plugin library (.so) exports exactly three C symbols, defined by PNTFUSE_REGISTER_*:
 //   const PluginHandshake* pntfuse_plugin_handshake();                   // read before anything else
 //   Plugin* pntfuse_plugin_create(char* error, std::size_t error_size);  // never throws
+//   void pntfuse_plugin_destroy(Plugin* plugin);                         // deletes with the library's code
+// Every instance the host gets from the library (created or cloned) is deleted by the latter.
 // The host checks the handshake (API version first, then kind, compiler/standard-library ABI,
 // Eigen version and alignment, sizes of the boundary types) and refuses mismatches by name.
 #include <pntfuse/config.hpp>
@@ -118,6 +120,9 @@ struct PluginHandshake {
       if (error && error_size) std::strncpy(error, "unknown exception", error_size - 1);        \
     }                                                                                           \
     return nullptr;                                                                             \
+  }                                                                                             \
+  PNTFUSE_PLUGIN_EXPORT void pntfuse_plugin_destroy(::pntfuse::Plugin* plugin) noexcept {       \
+    delete plugin;                                                                              \
   }
 
 // Use exactly one of these, once, in one source file of the plugin library.

@@ -4,6 +4,6 @@ cmake_minimum_required(VERSION 3.20)
 project(api_mismatch LANGUAGES CXX)
 find_package(pntfuse REQUIRED)
 set(PNTFUSE_TEST_API_VERSION_OVERRIDE "" CACHE STRING "plugin API version the handshake claims")
-pntfuse_add_plugin(NAME future_fogm KIND state_block SOURCES future_fogm.cpp NO_INSTALL)
+pntfuse_add_plugin(SOURCES future_fogm.cpp NO_INSTALL)
 target_compile_definitions(pntfuse_plugin_future_fogm PRIVATE
   PNTFUSE_TEST_API_VERSION_OVERRIDE=${PNTFUSE_TEST_API_VERSION_OVERRIDE})

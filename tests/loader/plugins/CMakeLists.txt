@@ -5,17 +5,12 @@ add_library(pntfuse_test_plugin_models STATIC test_models.cpp)
 target_link_libraries(pntfuse_test_plugin_models PUBLIC pntfuse::sdk PRIVATE pntfuse_warnings)
 target_include_directories(pntfuse_test_plugin_models PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-set(PNTFUSE_TEST_PLUGINS
-  test_block:state_block test_sensor:measurement_processor test_filter:fusion_strategy
-  bad_kind:measurement_processor bad_no_factory:state_block bad_api_version:state_block
-  bad_configure_throws:state_block bad_ctor_throws:state_block bad_missing_symbol:state_block)
+# One plugin per <name>.cpp, registered there as <name>.
+set(PNTFUSE_TEST_PLUGINS test_block test_sensor test_filter bad_kind bad_no_factory bad_no_destroy
+  bad_api_version bad_configure_throws bad_ctor_throws bad_missing_symbol)
 set(targets "")
-foreach(entry IN LISTS PNTFUSE_TEST_PLUGINS)
-  string(REPLACE ":" ";" parts "${entry}")
-  list(GET parts 0 name)
-  list(GET parts 1 kind)
-  pntfuse_add_plugin(NAME ${name} KIND ${kind} SOURCES ${name}.cpp LINK pntfuse_test_plugin_models
-                     OUTPUT_DIRECTORY "${dir}" NO_INSTALL)
+foreach(name IN LISTS PNTFUSE_TEST_PLUGINS)
+  pntfuse_add_plugin(SOURCES ${name}.cpp LINK pntfuse_test_plugin_models OUTPUT_DIRECTORY "${dir}" NO_INSTALL)
   list(APPEND targets pntfuse_plugin_${name})
 endforeach()
 # Undefined symbols must survive linking so that they fail at dlopen(RTLD_NOW).

@@ -23,7 +23,9 @@ namespace fs = std::filesystem;
 struct PluginLibrary::Impl {
   boost::dll::shared_library library;
   using Create = Plugin*(char*, std::size_t);
+  using Destroy = void(Plugin*);
   Create* create = nullptr;
+  Destroy* destroy = nullptr;
 };
 
 PluginLibrary::PluginLibrary(std::unique_ptr<Impl> impl, LoadedPluginInfo info)
@@ -190,6 +192,9 @@ std::shared_ptr<const PluginLibrary> PluginLoader::open_file(const fs::path& fil
   if (!impl->library.has("pntfuse_plugin_create"))
     throw PluginError(who + " does not export its factory pntfuse_plugin_create (use PNTFUSE_REGISTER_*)");
   impl->create = &impl->library.get<PluginLibrary::Impl::Create>("pntfuse_plugin_create");
+  if (!impl->library.has("pntfuse_plugin_destroy"))
+    throw PluginError(who + " does not export its deleter pntfuse_plugin_destroy (use PNTFUSE_REGISTER_*)");
+  impl->destroy = &impl->library.get<PluginLibrary::Impl::Destroy>("pntfuse_plugin_destroy");
 
   // Strings are copied: the handshake's pointers die with the library.
   LoadedPluginInfo info{hs->name, hs->version, hs->summary ? hs->summary : "", hs->kind, file};
@@ -296,7 +301,7 @@ std::shared_ptr<Plugin> PluginLibrary::create_plugin(PluginContext context,
 }
 
 std::shared_ptr<Plugin> PluginLibrary::own(Plugin* plugin) const {
-  return std::shared_ptr<Plugin>(plugin, [impl = impl_](Plugin* p) { delete p; });
+  return std::shared_ptr<Plugin>(plugin, [impl = impl_](Plugin* p) { impl->destroy(p); });
 }
 
 std::shared_ptr<FusionStrategy> PluginLibrary::clone(const FusionStrategy& prototype) const {

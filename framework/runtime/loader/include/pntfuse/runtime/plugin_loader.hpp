@@ -91,7 +91,8 @@ class PluginLibrary {
 
  private:
   std::shared_ptr<Plugin> create_plugin(PluginContext context, const ConfigNode& config) const;
-  // Owns an instance of this library's: its deleter keeps the library loaded until it has run.
+  // Owns an instance of this library's: the deleter calls the library's pntfuse_plugin_destroy
+  // and keeps the library loaded until it has run.
   std::shared_ptr<Plugin> own(Plugin* plugin) const;
   std::shared_ptr<Impl> impl_;
   LoadedPluginInfo info_;
