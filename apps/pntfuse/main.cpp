@@ -3,7 +3,7 @@
 #include "command.hpp"
 
 #include <pntfuse/config.hpp>
-#include <pntfuse/plugin.hpp>
+#include <pntfuse/registration.hpp>
 #include <pntfuse/runtime/plugin_loader.hpp>
 
 #include <algorithm>

@@ -37,7 +37,7 @@ TEST(Cli, Version) {
   pntfuse::test::TempDir dir;
   const auto r = run_command(kBinary, "--version", dir.path());
   EXPECT_EQ(r.exit_code, 0);
-  EXPECT_EQ(r.out.rfind("pntfuse 0.1.0 (plugin API 1, gcc-", 0), 0u) << r.out;
+  EXPECT_EQ(r.out.rfind("pntfuse 0.1.0 (plugin API 2, gcc-", 0), 0u) << r.out;
 }
 
 TEST(Cli, HelpListsEveryCommandAndHelpCommandShowsOptions) {
@@ -100,7 +100,7 @@ TEST(Cli, PluginsWithPathListsTestPluginsAndBrokenOnesWithTheirError) {
   std::size_t test_errors = 0;
   for (const std::string& e : r.err_lines_starting("error: "))
     test_errors += e.find(kTestPlugins.string()) != std::string::npos;
-  EXPECT_EQ(test_errors, 4u) << r.err;  // api version, no factory, no destroy, missing symbol
+  EXPECT_EQ(test_errors, 5u) << r.err;  // api version, layout, no factory, no destroy, missing symbol
   EXPECT_NE(r.err.find("error: plugin 'bad_api_version' (" + (kTestPlugins / "bad_api_version.so").string()),
             std::string::npos)
       << r.err;

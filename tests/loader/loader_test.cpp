@@ -5,6 +5,7 @@
 
 #include <pntfuse/runtime/plugin_loader.hpp>
 #include <pntfuse/runtime/scenario.hpp>
+#include <pntfuse/version.hpp>
 
 #include <cmath>
 #include <mutex>
@@ -166,7 +167,12 @@ struct BrokenCase {
 std::vector<BrokenCase> broken_cases() {
   return {
       {"bad_api_version", PluginKind::state_block,
-       {"plugin 'bad_api_version'", "plugin API version 42", "this pntfuse has API version 1", "rebuild"}},
+       {"plugin 'bad_api_version'", "plugin API version " + std::to_string(kPluginApiVersion + 41),
+        "this pntfuse has API version " + std::to_string(kPluginApiVersion), "rebuild"}},
+      {"bad_layout", PluginKind::state_block,
+       {"plugin 'bad_layout'", "has sizeof(UpdateResult) = " + std::to_string(sizeof(UpdateResult) + 8),
+        "this pntfuse " + std::to_string(sizeof(UpdateResult)) + " (handshake field sizeof_update_result)",
+        "rebuild"}},
       {"bad_no_factory", PluginKind::state_block, {"plugin 'bad_no_factory'", "pntfuse_plugin_create"}},
       {"bad_no_destroy", PluginKind::state_block, {"plugin 'bad_no_destroy'", "its deleter pntfuse_plugin_destroy"}},
       {"bad_kind", PluginKind::state_block, {"plugin 'bad_kind'", "is a measurement_processor, not a state_block"}},
@@ -226,11 +232,11 @@ TEST(PluginLoader, DiscoverReportsGoodAndBrokenPlugins) {
   std::map<std::string, DiscoveredPlugin> found;
   for (DiscoveredPlugin& p : loader.discover())
     if (p.file.parent_path() == kPluginDir) found[p.name] = p;
-  ASSERT_EQ(found.size(), 10u);
+  ASSERT_EQ(found.size(), 11u);
   for (const char* good : {"test_block", "test_sensor", "test_filter", "bad_kind", "bad_configure_throws",
                            "bad_ctor_throws"})
     EXPECT_TRUE(found[good].library) << good << ": " << found[good].error;
-  for (const char* bad : {"bad_api_version", "bad_no_factory", "bad_no_destroy", "bad_missing_symbol"}) {
+  for (const char* bad : {"bad_api_version", "bad_layout", "bad_no_factory", "bad_no_destroy", "bad_missing_symbol"}) {
     EXPECT_FALSE(found[bad].library) << bad;
     EXPECT_NE(found[bad].error.find(bad), std::string::npos) << found[bad].error;
   }
@@ -242,8 +248,8 @@ TEST(PluginLoader, DiscoverReportsGoodAndBrokenPlugins) {
 TEST(PluginLoaderCli, EveryBrokenPluginGivesOneErrorLineAndExitCode2) {
   pntfuse::test::TempDir dir;
   dir.write("truth.csv", pntfuse::test::stationary_truth_csv());
-  for (const std::string plugin : {"bad_api_version", "bad_no_factory", "bad_no_destroy", "bad_kind", "bad_missing_symbol",
-                                   "bad_ctor_throws", "bad_configure_throws"}) {
+  for (const std::string plugin : {"bad_api_version", "bad_layout", "bad_no_factory", "bad_no_destroy", "bad_kind",
+                                   "bad_missing_symbol", "bad_ctor_throws", "bad_configure_throws"}) {
     dir.write(plugin + ".yaml", good_scenario(plugin));
     const auto r = pntfuse::test::run_command(kBinary, "validate " + plugin + ".yaml", dir.path());
     EXPECT_EQ(r.exit_code, 2) << plugin << ": " << r.err;

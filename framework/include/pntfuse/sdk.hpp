@@ -8,6 +8,7 @@
 #include <pntfuse/logging.hpp>
 #include <pntfuse/measurement_processor.hpp>
 #include <pntfuse/plugin.hpp>
+#include <pntfuse/registration.hpp>
 #include <pntfuse/rotation.hpp>
 #include <pntfuse/sensor_helpers.hpp>
 #include <pntfuse/state_block.hpp>

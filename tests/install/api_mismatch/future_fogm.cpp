@@ -1,6 +1,6 @@
 // Hand-written handshake: everything describes this build except api_version, which is
 // PNTFUSE_TEST_API_VERSION_OVERRIDE. The host must refuse the library before creating anything.
-#include <pntfuse/state_block.hpp>
+#include <pntfuse/registration.hpp>
 
 #include <cstdio>
 

@@ -7,7 +7,7 @@ target_include_directories(pntfuse_test_plugin_models PUBLIC ${CMAKE_CURRENT_SOU
 
 # One plugin per <name>.cpp, registered there as <name>.
 set(PNTFUSE_TEST_PLUGINS test_block test_sensor test_filter bad_kind bad_no_factory bad_no_destroy
-  bad_api_version bad_configure_throws bad_ctor_throws bad_missing_symbol)
+  bad_api_version bad_layout bad_configure_throws bad_ctor_throws bad_missing_symbol)
 set(targets "")
 foreach(name IN LISTS PNTFUSE_TEST_PLUGINS)
   pntfuse_add_plugin(SOURCES ${name}.cpp LINK pntfuse_test_plugin_models OUTPUT_DIRECTORY "${dir}" NO_INSTALL)

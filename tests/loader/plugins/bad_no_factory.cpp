@@ -1,5 +1,5 @@
 // Exports a correct handshake but no pntfuse_plugin_create.
-#include <pntfuse/plugin.hpp>
+#include <pntfuse/registration.hpp>
 
 PNTFUSE_PLUGIN_EXPORT const pntfuse::PluginHandshake* pntfuse_plugin_handshake() {
   static const pntfuse::PluginHandshake handshake =

@@ -1,8 +1,6 @@
 #include <pntfuse/runtime/plugin_loader.hpp>
 
-#include <pntfuse/fusion_strategy.hpp>
-#include <pntfuse/measurement_processor.hpp>
-#include <pntfuse/state_block.hpp>
+#include <pntfuse/registration.hpp>
 
 #include <boost/dll/runtime_symbol_info.hpp>
 #include <boost/dll/shared_library.hpp>
@@ -74,19 +72,19 @@ std::string check_handshake(const PluginHandshake& hs, const std::string& who) {
            eigen_version_text(host.eigen_version) + " (max align " +
            std::to_string(host.eigen_max_align_bytes) + "): rebuild the plugin against this SDK";
   const struct {
-    const char* type;
+    const char* field;
+    const char* type;  // e.g. "sizeof(NavSolution)"
     std::uint32_t plugin, host;
-  } sizes[] = {
-      {"sizeof(NavSolution)", hs.sizeof_nav_solution, host.sizeof_nav_solution},
-      {"alignof(NavSolution)", hs.alignof_nav_solution, host.alignof_nav_solution},
-      {"sizeof(MeasurementModel)", hs.sizeof_measurement_model, host.sizeof_measurement_model},
-      {"sizeof(DiscreteDynamics)", hs.sizeof_discrete_dynamics, host.sizeof_discrete_dynamics},
-      {"sizeof(PluginContext)", hs.sizeof_plugin_context, host.sizeof_plugin_context},
+  } layout[] = {
+#define PNTFUSE_LAYOUT_ENTRY(field, op, type) {#field, #op "(" #type ")", hs.field, host.field},
+      PNTFUSE_DETAIL_LAYOUT(PNTFUSE_LAYOUT_ENTRY)
+#undef PNTFUSE_LAYOUT_ENTRY
   };
-  for (const auto& s : sizes)
-    if (s.plugin != s.host)
-      return who + " has " + s.type + " = " + std::to_string(s.plugin) + ", this pntfuse " +
-             std::to_string(s.host) + ": rebuild the plugin against this SDK (same compiler flags)";
+  for (const auto& l : layout)
+    if (l.plugin != l.host)
+      return who + " has " + l.type + " = " + std::to_string(l.plugin) + ", this pntfuse " +
+             std::to_string(l.host) + " (handshake field " + l.field +
+             "): rebuild the plugin against this SDK (same compiler flags)";
   return {};
 }
 
