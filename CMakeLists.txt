@@ -16,9 +16,11 @@ option(PNTFUSE_BUILD_BENCH "Build the benchmarks under bench/" OFF)
 option(PNTFUSE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 include(GNUInstallDirs)
-# Layout shared by the build tree and the install tree, so the host finds its plugins beside
-# itself in both: <root>/bin/pntfuse and <root>/lib/pntfuse/plugins/<name>.so.
-set(PNTFUSE_PLUGIN_SUBDIR "${CMAKE_INSTALL_LIBDIR}/pntfuse/plugins")
+# Layout shared by the build tree and the install tree, so the host (and the conformance kit)
+# find the plugins beside the SDK library in both: <root>/lib/libpntfuse_sdk.so,
+# <root>/lib/pntfuse/plugins/<name>.so, <root>/bin/pntfuse.
+set(PNTFUSE_PLUGIN_LIBDIR_SUBDIR "pntfuse/plugins")
+set(PNTFUSE_PLUGIN_SUBDIR "${CMAKE_INSTALL_LIBDIR}/${PNTFUSE_PLUGIN_LIBDIR_SUBDIR}")
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
 set(PNTFUSE_PLUGIN_OUTPUT_DIR "${PROJECT_BINARY_DIR}/${PNTFUSE_PLUGIN_SUBDIR}")

@@ -15,7 +15,8 @@ install(DIRECTORY "${PROJECT_SOURCE_DIR}/framework/include/pntfuse"
 install(EXPORT pntfuseTargets NAMESPACE pntfuse:: DESTINATION "${PNTFUSE_CMAKE_INSTALL_DIR}")
 
 if(TARGET pntfuse_conformance)
-  install(TARGETS pntfuse_conformance EXPORT pntfuseConformanceTargets
+  # The kit loads the reference inertial block with the host's loader, installed beside it.
+  install(TARGETS pntfuse_conformance pntfuse_runtime_loader EXPORT pntfuseConformanceTargets
     ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}")
   install(DIRECTORY "${PROJECT_SOURCE_DIR}/framework/testing/include/pntfuse"
     DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")

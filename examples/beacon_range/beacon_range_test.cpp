@@ -16,15 +16,11 @@ namespace kit = pntfuse::testing;
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-// What the host tells the processor about the scenario's blocks (the beacon needs only names).
+// What the host tells the processor about the scenario's blocks: the INS block is the kit's
+// reference pinson15_ned (the installed plugin), which its sign/frame check then uses.
 std::vector<BlockInfo> scenario_blocks() {
-  BlockInfo ins{"ins", "pinson15_ned",
-                {"pos_n", "pos_e", "pos_d", "vel_n", "vel_e", "vel_d", "tilt_n", "tilt_e", "tilt_d",
-                 "accel_bias_x", "accel_bias_y", "accel_bias_z", "gyro_bias_x", "gyro_bias_y",
-                 "gyro_bias_z"},
-                true};
-  BlockInfo bias{"range_bias", "fogm", {"value"}, false};
-  return {ins, bias};
+  static const auto ins = kit::reference_inertial_block("ins");
+  return {kit::block_info(*ins, "pinson15_ned"), {"range_bias", "fogm", {"value"}, false}};
 }
 
 const char* kConfig =
@@ -42,13 +38,15 @@ pntfuse::NavSolution at(double lat_deg, double lon_deg, double alt_m) {
   return nav;
 }
 
+// Including the sign/frame check: the truth displaced by the kit's reference INS error, with
+// that error as the estimate, must predict the range at the truth.
 TEST(BeaconRange, PassesTheConformanceKit) {
   const auto processor = kit::make_configured<beacon::BeaconRange>(kConfig, "beacon", scenario_blocks());
   ASSERT_EQ(processor->block_labels(), (std::vector<std::string>{"ins", "range_bias"}));
   kit::ProcessorChecks checks;
   Eigen::VectorXd estimate = Eigen::VectorXd::Zero(16);
-  estimate.head(3) << 30.0, -12.0, 4.0;  // position error estimate, m
-  estimate(15) = 3.0;                    // range bias estimate, m
+  estimate.head(15) = kit::reference_inertial_error();
+  estimate(15) = 3.0;  // range bias estimate, m
   Eigen::VectorXd truth_states = Eigen::VectorXd::Zero(16);
   truth_states(15) = -1.5;  // true range bias; INS errors are zero in the truth
   // About 2 km north-east of the beacon and 150 m above it; then 40 km west, 3 km up.

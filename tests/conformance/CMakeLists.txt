@@ -34,5 +34,9 @@ if(sources)
   target_include_directories(conformance_tests PRIVATE "${PROJECT_SOURCE_DIR}/examples/beacon_range")
   target_link_libraries(conformance_tests PRIVATE ${libs} pntfuse::conformance GTest::gtest_main
                         pntfuse_warnings)
+  # The kit's reference inertial block is the built pinson15_ned.so, loaded from beside the SDK.
+  if(TARGET pntfuse_plugin_pinson15_ned)
+    add_dependencies(conformance_tests pntfuse_plugin_pinson15_ned)
+  endif()
   gtest_discover_tests(conformance_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit)
 endif()

@@ -1,17 +1,8 @@
 #include "common.hpp"
 
-#include <pinson15_ned.hpp>
-
 #include <pntfuse/rotation.hpp>
 
 namespace conformance {
-
-std::unique_ptr<pntfuse::StateBlock> make_pinson(const std::string& label) {
-  return pntfuse::testing::make_configured<pntfuse::inertial::Pinson15Ned>(
-      "imu: hg1700\n"
-      "initial_sigma: {position: [3, 3, 5], velocity: 0.1, tilt: [1.0e-3, 1.0e-3, 3.0e-3]}\n",
-      label);
-}
 
 std::vector<pntfuse::NavSolution> flight_points() {
   constexpr double kDeg = 3.14159265358979323846 / 180.0;
@@ -34,16 +25,6 @@ std::vector<pntfuse::NavSolution> flight_points() {
   b.f_ned = Eigen::Vector3d(-0.3, 0.8, -9.7);
   b.omega_ib_b = Eigen::Vector3d(-0.03, 0.01, -0.05);
   return {a, b};
-}
-
-Eigen::VectorXd pinson_error() {
-  Eigen::VectorXd dx(15);
-  dx << 12.0, -7.0, 3.0,            // position, m
-      0.4, -0.3, 0.1,               // velocity, m/s
-      2.0e-3, -1.5e-3, 4.0e-3,      // tilt, rad
-      1.0e-3, -2.0e-3, 5.0e-4,      // accel bias, m/s²
-      5.0e-6, -3.0e-6, 4.0e-6;      // gyro bias, rad/s
-  return dx;
 }
 
 }  // namespace conformance

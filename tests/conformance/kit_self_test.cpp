@@ -1,5 +1,6 @@
-// The conformance kit must fail on plugins that are wrong: deliberately broken toy plugins,
-// with the kit's failures intercepted and matched.
+// The conformance kit must fail on plugins that are wrong: deliberately broken toy plugins and
+// a third-party-style velocity sensor with a flipped sign, with the kit's failures intercepted
+// and matched.
 #include <pntfuse/testing/conformance.hpp>
 
 #include <gtest/gtest-spi.h>
@@ -133,6 +134,45 @@ class WrongSignFilter : public pntfuse::FusionStrategy {
   bool no_clone_;
 };
 
+// A NED velocity sensor written like a third party's, with the SDK helpers: h(x) = v − δv, or
+// with `flipped` v + δv (and H to match, so it is consistent with itself: only the sign/frame
+// check against a real INS block can tell).
+class VelocitySensor : public pntfuse::MeasurementProcessor {
+ public:
+  explicit VelocitySensor(bool flipped = false) : sign_(flipped ? 1.0 : -1.0) {}
+  void configure(const pntfuse::ConfigNode& config) override {
+    sigma_ = config.positive_vector("sigma", 3);
+    ins_ = pntfuse::resolve_ins_block(config, context(), pntfuse::kVelocity);
+  }
+  std::vector<std::string> block_labels() const override { return {ins_.label}; }
+  std::optional<pntfuse::MeasurementModel> generate_model(const pntfuse::Measurement& meas,
+                                                          const pntfuse::NavSolution& reference,
+                                                          const Eigen::VectorXd& x) const override {
+    pntfuse::MeasurementModel model;
+    model.H = Eigen::MatrixXd::Zero(3, ins_.size);
+    pntfuse::scatter_columns(model.H, 0, ins_.vel, sign_ * Eigen::Matrix3d::Identity());
+    model.R = sigma_.array().square().matrix().asDiagonal();
+    return pntfuse::with_measurement(std::move(model), meas, x,
+                                     [v = reference.v_ned, vel = ins_.vel, s = sign_](const Eigen::VectorXd& xs) {
+                                       return Eigen::VectorXd(v + s * pntfuse::gather(xs, vel));
+                                     });
+  }
+  std::optional<pntfuse::Measurement> simulate(const pntfuse::NavSolution& truth, const Eigen::VectorXd&,
+                                               pntfuse::Rng& rng) const override {
+    return pntfuse::Measurement{truth.t_s, truth.v_ned + pntfuse::gaussian_noise(sigma_, rng)};
+  }
+
+ private:
+  double sign_;
+  Eigen::VectorXd sigma_;
+  pntfuse::InsStates ins_;
+};
+
+class FlippedVelocitySensor : public VelocitySensor {
+ public:
+  FlippedVelocitySensor() : VelocitySensor(true) {}
+};
+
 std::vector<pntfuse::BlockInfo> toy_blocks() { return {{"toy", "toy", {"x1", "x2"}, false}}; }
 
 kit::ProcessorChecks toy_checks() {
@@ -184,6 +224,38 @@ TEST(ConformanceKit, CatchesBrokenProcessors) {
   EXPECT_NE(failures(ToyProcessor::Flaw::noise_too_big).find("std of the simulated innovations"), std::string::npos);
   EXPECT_NE(failures(ToyProcessor::Flaw::noise_biased).find("mean of the simulated innovations"), std::string::npos);
   EXPECT_NE(failures(ToyProcessor::Flaw::asymmetric_r).find("R is not symmetric"), std::string::npos);
+}
+
+// Without an inertial block of its own the kit checks the sign/frame convention against the
+// reference one (pinson15_ned, as the host would load it).
+TEST(ConformanceKit, CatchesAFlippedVelocitySignWithTheReferenceInertialBlock) {
+  const auto ins = kit::reference_inertial_block();
+  const std::vector<pntfuse::BlockInfo> blocks{kit::block_info(*ins, "pinson15_ned")};
+  kit::ProcessorChecks checks;
+  pntfuse::NavSolution reference;
+  reference.lat_rad = 0.7;
+  reference.lon_rad = -1.4;
+  reference.alt_m = 300.0;
+  reference.v_ned = Eigen::Vector3d(60.0, -20.0, 1.0);
+  checks.probes.push_back({reference, kit::reference_inertial_error(), {}});
+  checks.simulate_samples = 500;
+  kit::check_measurement_processor(*kit::make_configured<VelocitySensor>("sigma: 0.05", "vel", blocks), checks);
+
+  const std::string failures = failures_of([&] {
+    kit::check_measurement_processor(*kit::make_configured<FlippedVelocitySensor>("sigma: 0.05", "vel", blocks),
+                                     checks);
+  });
+  EXPECT_NE(failures.find("wrong sign, unit or frame of an INS error state?"), std::string::npos) << failures;
+  EXPECT_EQ(failures.find("central differences"), std::string::npos) << failures;  // consistent otherwise
+  EXPECT_EQ(failures.find("simulated innovations"), std::string::npos) << failures;
+
+  // An inertial block the reference does not match must be passed explicitly.
+  const std::vector<pntfuse::BlockInfo> other{{"ins", "my_ins", {"vel_n", "vel_e", "vel_d"}, true}};
+  const std::string mismatch = failures_of([&] {
+    kit::check_measurement_processor(*kit::make_configured<VelocitySensor>("sigma: 0.05", "vel", other), checks);
+  });
+  EXPECT_NE(mismatch.find("does not have the states of the reference inertial block"), std::string::npos)
+      << mismatch;
 }
 
 TEST(ConformanceKit, CatchesConfigurationsThatAreAcceptedOrBlameTheWrongKey) {

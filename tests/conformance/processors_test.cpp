@@ -19,7 +19,7 @@ using pntfuse::BlockInfo;
 namespace {
 
 struct Fixture {
-  std::unique_ptr<pntfuse::StateBlock> ins = conformance::make_pinson();
+  std::shared_ptr<const pntfuse::StateBlock> ins = kit::reference_inertial_block();
   BlockInfo bias{"map_bias", "fogm", {"value"}, false};
   std::vector<BlockInfo> blocks{kit::block_info(*ins, "pinson15_ned"), bias};
 
@@ -29,7 +29,7 @@ struct Fixture {
     kit::ProcessorChecks c;
     const int n = with_bias ? 16 : 15;
     Eigen::VectorXd estimate = Eigen::VectorXd::Zero(n), truth = Eigen::VectorXd::Zero(n);
-    estimate.head(15) = conformance::pinson_error();
+    estimate.head(15) = kit::reference_inertial_error();
     if (with_bias) {
       estimate(15) = 4.0;
       truth(15) = -2.0;
@@ -39,7 +39,7 @@ struct Fixture {
       c.probes.push_back({points_all[k], estimate, truth});
     c.simulate_samples = 1000;  // std within 11 %: still catches a wrong unit; keeps ASan runs short
     c.inertial_block = ins.get();
-    c.inertial_error = conformance::pinson_error();
+    c.inertial_error = kit::reference_inertial_error();
     return c;
   }
 };

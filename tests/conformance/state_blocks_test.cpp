@@ -9,7 +9,7 @@
 namespace kit = pntfuse::testing;
 
 TEST(Pinson15NedConformance, DynamicsNoiseAndInitialCovariance) {
-  const auto ins = conformance::make_pinson();
+  const auto ins = kit::reference_inertial_block();
   kit::BlockChecks checks;
   checks.references = conformance::flight_points();
   kit::check_state_block(*ins, checks);

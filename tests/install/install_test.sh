@@ -65,7 +65,13 @@ example)
     -DCMAKE_INSTALL_PREFIX="$work/example-prefix" >/dev/null
   cmake --build "$example_build" -j"$jobs" >/dev/null
   need_file "$example_build/plugins/beacon_range.so"
-  ctest --test-dir "$example_build" --output-on-failure
+  # The kit test registered by the example's CMakeLists.txt (add_test), through ctest; its
+  # sign/frame check loads the installed pinson15_ned with no environment to find it.
+  [ -x "$example_build/beacon_range_test" ] || fail "the example's kit test was not built (no pntfuse::conformance?)"
+  report=$(ctest --test-dir "$example_build" --output-on-failure --no-tests=error 2>&1) ||
+    { echo "$report"; fail "the example's conformance test fails"; }
+  echo "$report"
+  grep -Eq "beacon_range_conformance .*Passed" <<<"$report" || fail "ctest did not run beacon_range_conformance"
   # Installed elsewhere than pntfuse, the plugin still finds the SDK (RUNPATH to its lib dir).
   cmake --install "$example_build" >/dev/null
   installed=$work/example-prefix/lib/pntfuse/plugins/beacon_range.so

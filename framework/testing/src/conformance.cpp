@@ -1,5 +1,7 @@
 #include <pntfuse/testing/conformance.hpp>
 
+#include <pntfuse/runtime/plugin_loader.hpp>
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
@@ -179,8 +181,46 @@ bool touched_layout(const MeasurementProcessor& processor, TouchedLayout* layout
   return true;
 }
 
+// The INS block of the sign/frame check and the error it is displaced by; block null when the
+// processor touches no inertial block or (reported) none can be had.
+struct Convention {
+  std::shared_ptr<const StateBlock> reference;  // owns `block` when it is the reference one
+  const StateBlock* block = nullptr;
+  Eigen::VectorXd error;
+};
+
+Convention convention_of(const MeasurementProcessor& processor, const ProcessorChecks& checks) {
+  Convention c;
+  c.block = checks.inertial_block;
+  if (!c.block) {
+    const BlockInfo* ins = nullptr;
+    for (const std::string& label : processor.block_labels())
+      for (const BlockInfo& b : processor.context().blocks)
+        if (!ins && b.inertial && b.label == label) ins = &b;
+    if (!ins) return c;
+    try {
+      c.reference = reference_inertial_block(ins->label);
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "the processor touches the inertial block '" << ins->label
+                    << "', but the sign/frame check cannot load its reference: " << e.what();
+      return c;
+    }
+    if (c.reference->state_names() != ins->state_names) {
+      ADD_FAILURE() << "the processor's inertial block '" << ins->label << "' (" << ins->plugin
+                    << ") does not have the states of the reference inertial block pinson15_ned:"
+                    << " set ProcessorChecks::inertial_block (and inertial_error) to yours";
+      c.reference.reset();
+      return c;
+    }
+    c.block = c.reference.get();
+  }
+  c.error = checks.inertial_error.size() ? checks.inertial_error : reference_inertial_error();
+  return c;
+}
+
 void check_processor_probe(const MeasurementProcessor& processor, const ProcessorChecks& checks,
-                           const TouchedLayout& layout, const ProcessorProbe& probe) {
+                           const Convention& convention, const TouchedLayout& layout,
+                           const ProcessorProbe& probe) {
   const int n = layout.size;
   const Eigen::VectorXd x_hat = probe.x_touched.size() ? probe.x_touched : Eigen::VectorXd::Zero(n);
   const Eigen::VectorXd x_true =
@@ -295,13 +335,13 @@ void check_processor_probe(const MeasurementProcessor& processor, const Processo
 
   // Sign and frame convention: displacing the reference by a known INS error and handing the
   // same error as the estimate must give back the prediction at the truth.
-  if (checks.inertial_block) {
-    const InertialErrorModel* ins = checks.inertial_block->inertial();
-    const std::string label = checks.inertial_block->label();
+  if (convention.block) {
+    const InertialErrorModel* ins = convention.block->inertial();
+    const std::string label = convention.block->label();
     const auto it = std::find_if(layout.offsets.begin(), layout.offsets.end(),
                                  [&](const auto& p) { return p.first == label; });
-    const Eigen::VectorXd& dx = checks.inertial_error;
-    if (!ins || it == layout.offsets.end() || dx.size() != checks.inertial_block->num_states()) {
+    const Eigen::VectorXd& dx = convention.error;
+    if (!ins || it == layout.offsets.end() || dx.size() != convention.block->num_states()) {
       ADD_FAILURE() << "convention check needs inertial_block with inertial() among block_labels()"
                     << " and inertial_error of its size";
       return;
@@ -350,6 +390,31 @@ void check_processor_probe(const MeasurementProcessor& processor, const Processo
 
 }  // namespace
 
+std::shared_ptr<const StateBlock> reference_inertial_block(const std::string& label) {
+  static const char* const kConfig =
+      "imu: hg1700\n"
+      "initial_sigma: {position: [3, 3, 5], velocity: 0.1, tilt: [1.0e-3, 1.0e-3, 3.0e-3]}\n";
+  try {
+    runtime::PluginLoader loader(null_logger());
+    return loader.open("pinson15_ned", PluginKind::state_block)
+        ->create<StateBlock>(PluginContext{label, &null_logger(), {}},
+                             parse_config(kConfig, "<reference inertial block>"));
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string("reference inertial block: ") + e.what() +
+                             " (install pntfuse's plugins or name their directory in PNTFUSE_PLUGIN_PATH)");
+  }
+}
+
+Eigen::VectorXd reference_inertial_error() {
+  Eigen::VectorXd dx(15);
+  dx << 12.0, -7.0, 3.0,        // position, m
+      0.4, -0.3, 0.1,           // velocity, m/s
+      2.0e-3, -1.5e-3, 4.0e-3,  // tilt, rad
+      1.0e-3, -2.0e-3, 5.0e-4,  // accel bias, m/s²
+      5.0e-6, -3.0e-6, 4.0e-6;  // gyro bias, rad/s
+  return dx;
+}
+
 BlockInfo block_info(const StateBlock& block, const std::string& plugin_name) {
   BlockInfo info;
   info.label = block.label();
@@ -365,9 +430,10 @@ void check_measurement_processor(const MeasurementProcessor& processor,
   TouchedLayout layout;
   if (!touched_layout(processor, &layout)) return;
   if (checks.probes.empty()) ADD_FAILURE() << "ProcessorChecks::probes is empty";
+  const Convention convention = convention_of(processor, checks);
   for (std::size_t k = 0; k < checks.probes.size(); ++k) {
     SCOPED_TRACE("probe " + std::to_string(k));
-    check_processor_probe(processor, checks, layout, checks.probes[k]);
+    check_processor_probe(processor, checks, convention, layout, checks.probes[k]);
   }
 }
 

@@ -150,10 +150,12 @@ PluginLoader::PluginLoader(const Logger& logger, std::vector<fs::path> front_dir
 PluginLoader::~PluginLoader() = default;
 
 fs::path PluginLoader::default_plugin_dir() {
+  // Located from an object inside libpntfuse_sdk.so (a function's address could be a PLT stub
+  // of the executable).
   std::error_code ec;
-  const fs::path exe = boost::dll::program_location(ec);
-  if (ec) return fs::path(PNTFUSE_PLUGIN_SUBDIR);
-  return (exe.parent_path() / ".." / PNTFUSE_PLUGIN_SUBDIR).lexically_normal();
+  const fs::path sdk = boost::dll::symbol_location(null_logger(), ec);
+  if (ec) return fs::path(PNTFUSE_PLUGIN_LIBDIR_SUBDIR);
+  return absolute_dir(sdk.parent_path() / PNTFUSE_PLUGIN_LIBDIR_SUBDIR);
 }
 
 void PluginLoader::prepend_dirs(const std::vector<fs::path>& dirs) {

@@ -3,12 +3,12 @@
 //
 //   #include <pntfuse/testing/conformance.hpp>
 //   TEST(MyProcessor, Conforms) {
-//     auto ins = pntfuse::testing::make_configured<MyInsBlock>("imu: hg1700", "ins");
-//     auto p = pntfuse::testing::make_configured<MyProcessor>("sigma: 2",  "sensor",
-//                                                             {pntfuse::testing::block_info(*ins)});
+//     const auto ins = pntfuse::testing::reference_inertial_block("ins");  // pinson15_ned
+//     auto p = pntfuse::testing::make_configured<MyProcessor>(
+//         "sigma: 2", "sensor", {pntfuse::testing::block_info(*ins, "pinson15_ned")});
 //     pntfuse::testing::ProcessorChecks checks;
 //     checks.probes.push_back({reference, {}, {}});
-//     pntfuse::testing::check_measurement_processor(*p, checks);
+//     pntfuse::testing::check_measurement_processor(*p, checks);  // sign/frame check against `ins`
 //   }
 //
 // Every failed check is a non-fatal GoogleTest failure naming the plugin label, the check and
@@ -26,6 +26,15 @@ namespace pntfuse::testing {
 
 // What a processor or strategy sees of `block` (label, state names, inertial flag).
 BlockInfo block_info(const StateBlock& block, const std::string& plugin_name = "under_test");
+
+// The pinson15_ned state block installed with this SDK (HG1700 errors; initial σ 3, 3, 5 m,
+// 0.1 m/s, 1, 1, 3 mrad), labelled `label`, loaded like the host loads it: from
+// $PNTFUSE_PLUGIN_PATH, then <prefix>/lib/pntfuse/plugins beside libpntfuse_sdk.so. The
+// default INS block of the sign/frame check. Throws std::runtime_error when it cannot be loaded.
+std::shared_ptr<const StateBlock> reference_inertial_block(const std::string& label = "ins");
+// INS errors of realistic size in its 15 states (indicated − true): 12, −7, 3 m; 0.4, −0.3,
+// 0.1 m/s; 2, −1.5, 4 mrad; accelerometer biases ~1 mg; gyro biases ~1 °/h.
+Eigen::VectorXd reference_inertial_error();
 
 // Creates T, attaches a context (label, blocks) and configures it from YAML text.
 // A ConfigError propagates, so a valid configuration that is rejected fails the test.
@@ -65,10 +74,13 @@ struct ProcessorChecks {
   int simulate_samples = 2000;
   double std_rel_tol = 0.0;
   std::uint64_t seed = 20240601;
-  // Sign/frame convention check, when the processor touches an INS error block: the truth is
-  // displaced by `inertial_error` (that block's states, via InertialErrorModel::correct) and the
-  // innovation z − h at (reference = displaced truth, estimate = inertial_error) must equal the
-  // one at the truth within convention_tol_sigma · √R_ii (second-order terms only).
+  // Sign/frame convention check, whenever the processor touches an INS error block: the truth
+  // is displaced by `inertial_error` (that block's states, via InertialErrorModel::correct) and
+  // the innovation z − h at (reference = displaced truth, estimate = inertial_error) must equal
+  // the one at the truth within convention_tol_sigma · √R_ii (second-order terms only).
+  // inertial_block null: reference_inertial_block() under the label of the processor's inertial
+  // block, whose state names must then be pinson15_ned's. inertial_error empty:
+  // reference_inertial_error() (for a block of 15 states).
   const StateBlock* inertial_block = nullptr;
   Eigen::VectorXd inertial_error;
   double convention_tol_sigma = 0.05;

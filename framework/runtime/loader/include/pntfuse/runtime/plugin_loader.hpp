@@ -43,9 +43,9 @@ struct DiscoveredPlugin {
 
 class PluginLoader {
  public:
-  // Search path: `front_dirs`, then $PNTFUSE_PLUGIN_PATH (colon-separated), then the
-  // directory beside the binary (<exe dir>/../lib/pntfuse/plugins). Relative directories are
-  // taken from the working directory and stored absolute, so every reported file is absolute.
+  // Search path: `front_dirs`, then $PNTFUSE_PLUGIN_PATH (colon-separated), then
+  // default_plugin_dir(). Relative directories are taken from the working directory and stored
+  // absolute, so every reported file is absolute.
   explicit PluginLoader(const Logger& logger, std::vector<std::filesystem::path> front_dirs = {});
   ~PluginLoader();
   PluginLoader(const PluginLoader&) = delete;
@@ -54,6 +54,9 @@ class PluginLoader {
   // Puts `dirs` (e.g. the scenario's plugin_paths) at the front of the search path.
   void prepend_dirs(const std::vector<std::filesystem::path>& dirs);
   const std::vector<std::filesystem::path>& search_dirs() const { return dirs_; }
+  // The plugins installed with the SDK library this process runs with: <dir of
+  // libpntfuse_sdk.so>/pntfuse/plugins, i.e. <prefix>/lib/pntfuse/plugins (beside the host's
+  // ../lib), in the build tree as in the install tree.
   static std::filesystem::path default_plugin_dir();
 
   // Finds and loads <name>.so and checks that it is a plugin of `kind`. Throws PluginError.
