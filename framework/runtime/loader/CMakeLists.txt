@@ -1,7 +1,6 @@
 # Plugin loader (Boost.DLL): search path, handshake checks, instances that keep their .so loaded.
 # Also linked into the conformance kit (installed with it) to load the reference inertial block.
 add_library(pntfuse_runtime_loader STATIC src/plugin_loader.cpp)
-add_library(pntfuse::plugin_loader ALIAS pntfuse_runtime_loader)
 target_include_directories(pntfuse_runtime_loader PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_compile_definitions(pntfuse_runtime_loader PRIVATE BOOST_DLL_USE_STD_FS

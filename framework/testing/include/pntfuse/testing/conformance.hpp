@@ -80,7 +80,7 @@ struct ProcessorChecks {
   // the one at the truth within convention_tol_sigma · √R_ii (second-order terms only).
   // inertial_block null: reference_inertial_block() under the label of the processor's inertial
   // block, whose state names must then be pinson15_ned's. inertial_error empty:
-  // reference_inertial_error() (for a block of 15 states).
+  // reference_inertial_error() (sized for pinson15_ned).
   const StateBlock* inertial_block = nullptr;
   Eigen::VectorXd inertial_error;
   double convention_tol_sigma = 0.05;
