@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # End-to-end check of the installed SDK, driven by CTest (tests/install/CMakeLists.txt):
 #   install_test.sh STEP BUILD_DIR SOURCE_DIR WORK_DIR
-# Steps share WORK_DIR: install → example → covariance | monte_carlo, install → api_mismatch.
+# Steps share WORK_DIR: install → example → covariance | monte_carlo, install → api_mismatch,
+# install → registration.
 # Exit 0 pass, 1 fail, 77 skipped (the part of pntfuse it needs is not there yet).
 set -euo pipefail
 step=$1 build=$2 src=$3 work=$4
@@ -170,6 +171,25 @@ api_mismatch)
   echo "$message"
   [ $rc -eq 2 ] || fail "validate exit code $rc, expected 2"
   grep -E "^error: " <<<"$message" | grep -qF "$expected" || fail "no error: line naming the plugin and both versions"
+  ;;
+
+registration)
+  # pntfuse_add_plugin takes the name from the sources' PNTFUSE_REGISTER_* line; without one the
+  # configuration fails saying so.
+  dir=$work/registration
+  rm -rf "$dir"
+  mkdir -p "$dir/src"
+  printf 'cmake_minimum_required(VERSION 3.20)\nproject(unregistered LANGUAGES CXX)\nfind_package(pntfuse REQUIRED)\npntfuse_add_plugin(SOURCES block.cpp)\n' >"$dir/src/CMakeLists.txt"
+  printf '#include <pntfuse/state_block.hpp>\n' >"$dir/src/block.cpp"
+  set +e
+  message=$(cmake -S "$dir/src" -B "$dir/build" -DCMAKE_PREFIX_PATH="$prefix" 2>&1)
+  rc=$?
+  set -e
+  [ $rc -ne 0 ] || fail "a plugin without PNTFUSE_REGISTER_* configured"
+  # (CMake wraps the message: compare with whitespace collapsed)
+  tr -s ' \n' '  ' <<<"$message" |
+    grep -qF 'expected exactly one PNTFUSE_REGISTER_<KIND>(Class, "name", version, summary) in SOURCES (block.cpp), found 0' ||
+    fail "no clear message for a plugin without registration:"$'\n'"$message"
   ;;
 
 *) fail "unknown step '$step'" ;;
