@@ -1,5 +1,6 @@
 // trajgen: motion profile (YAML) → truth CSV (docs/scenario.md "Truth CSV").
 // See docs/data.md "Trajectories".
+#include <pntfuse/internal/config_node.hpp>
 #include <pntfuse/runtime/motion_profile.hpp>
 
 #include <charconv>

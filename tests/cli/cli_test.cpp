@@ -38,7 +38,7 @@ TEST(Cli, Version) {
   pntfuse::test::TempDir dir;
   const auto r = run_command(kBinary, "--version", dir.path());
   EXPECT_EQ(r.exit_code, 0);
-  EXPECT_EQ(r.out.rfind("pntfuse 0.1.0 (plugin API 1, gcc-", 0), 0u) << r.out;
+  EXPECT_EQ(r.out.rfind("pntfuse 0.1.0 (plugin API 2, gcc-", 0), 0u) << r.out;
 }
 
 TEST(Cli, HelpListsEveryCommandAndHelpCommandShowsOptions) {
@@ -101,10 +101,35 @@ TEST(Cli, PluginsWithPathListsTestPluginsAndBrokenOnesWithTheirError) {
   std::size_t test_errors = 0;
   for (const std::string& e : r.err_lines_starting("error: "))
     test_errors += e.find(kTestPlugins.string()) != std::string::npos;
-  EXPECT_EQ(test_errors, 3u) << r.err;  // api version, no factory, missing symbol
+  EXPECT_EQ(test_errors, 5u) << r.err;  // api version, layout, no factory, no destroy, missing symbol
   EXPECT_NE(r.err.find("error: plugin 'bad_api_version' (" + (kTestPlugins / "bad_api_version.so").string()),
             std::string::npos)
       << r.err;
+}
+
+// Out-of-tree plugin directories given relative (--path, plugin_paths) are reported absolute,
+// like the built-in directory: in `pntfuse plugins` and in summary.json.
+TEST(Cli, RelativePluginDirectoriesAreReportedAbsolute) {
+  pntfuse::test::TempDir dir;
+  const std::string relative = fs::relative(kTestPlugins, dir.path()).string();
+  const auto listing = run_command(kBinary, "plugins --path " + relative, dir.path());
+  EXPECT_EQ(listing.exit_code, 0) << listing.err;
+  EXPECT_NE(listing.out.find("  " + kTestPlugins.string() + "\n"), std::string::npos) << listing.out;
+  EXPECT_TRUE(std::regex_search(listing.out, std::regex("\\ntest_block +state_block +1\\.2\\.3 +" +
+                                                        (kTestPlugins / "test_block.so").string() + "\\n")))
+      << listing.out;
+
+  dir.write("truth.csv", pntfuse::test::stationary_truth_csv());
+  std::string text = scenario();
+  text.replace(text.find(kTestPlugins.string()), kTestPlugins.string().size(), relative);
+  dir.write("s.yaml", text);
+  const auto r = run_command(kBinary, "run -q s.yaml -o results", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string summary = pntfuse::test::read_text(dir.path() / "results" / "summary.json");
+  for (const char* plugin : {"test_block", "test_sensor", "test_filter"})
+    EXPECT_NE(summary.find("\"file\": \"" + (kTestPlugins / (std::string(plugin) + ".so")).string() + "\""),
+              std::string::npos)
+        << plugin << "\n" << summary;
 }
 
 TEST(Cli, ValidateAcceptsAGoodScenario) {

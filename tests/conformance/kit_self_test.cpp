@@ -1,5 +1,6 @@
-// The conformance kit must fail on plugins that are wrong: deliberately broken toy plugins,
-// with the kit's failures intercepted and matched.
+// The conformance kit must fail on plugins that are wrong: deliberately broken toy plugins and
+// a third-party-style velocity sensor with a flipped sign, with the kit's failures intercepted
+// and matched.
 #include <pntfuse/testing/conformance.hpp>
 
 #include <gtest/gtest-spi.h>
@@ -102,25 +103,74 @@ class ToyProcessor : public pntfuse::MeasurementProcessor {
   double sigma_ = 1.0;
 };
 
-// A Kalman filter with the innovation's sign flipped.
+// A Kalman filter with the innovation's sign flipped, or (no_clone) without a working clone().
 class WrongSignFilter : public pntfuse::FusionStrategy {
  public:
+  explicit WrongSignFilter(bool no_clone = false) : no_clone_(no_clone) {}
   void configure(const pntfuse::ConfigNode&) override {}
-  void propagate(const pntfuse::DiscreteDynamics& d) override {
-    x_ = d.Phi * x_;
-    P_ = d.Phi * P_ * d.Phi.transpose() + d.Qd;
+
+ private:
+  void do_propagate(const pntfuse::DiscreteDynamics& d, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                    Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) override {
+    x_out = d.Phi * x;
+    P_out = d.Phi * P * d.Phi.transpose() + d.Qd;
   }
-  pntfuse::UpdateResult update(const pntfuse::MeasurementModel& m) override {
+  pntfuse::UpdateResult do_update(const pntfuse::MeasurementModel& m, const Eigen::VectorXd& x,
+                                  const Eigen::MatrixXd& P, Eigen::VectorXd& x_out,
+                                  Eigen::MatrixXd& P_out) override {
     pntfuse::UpdateResult r;
-    r.S = m.H * P_ * m.H.transpose() + m.R;
-    r.K = P_ * m.H.transpose() * r.S.inverse();
+    r.S = m.H * P * m.H.transpose() + m.R;
+    r.K = P * m.H.transpose() * r.S.inverse();
     if (m.z.size()) {
       r.innovation = m.z - m.h;
-      x_ -= r.K * r.innovation;
+      x_out = x - r.K * r.innovation;
     }
-    P_ = P_ - r.K * r.S * r.K.transpose();
+    P_out = P - r.K * r.S * r.K.transpose();
     return r;
   }
+  std::unique_ptr<pntfuse::FusionStrategy> do_clone() const override {
+    return no_clone_ ? nullptr : std::make_unique<WrongSignFilter>(*this);
+  }
+  bool no_clone_;
+};
+
+// A NED velocity sensor written like a third party's, with the SDK helpers: h(x) = v − δv, or
+// with `flipped` v + δv (and H to match, so it is consistent with itself: only the sign/frame
+// check against a real INS block can tell).
+class VelocitySensor : public pntfuse::MeasurementProcessor {
+ public:
+  explicit VelocitySensor(bool flipped = false) : sign_(flipped ? 1.0 : -1.0) {}
+  void configure(const pntfuse::ConfigNode& config) override {
+    sigma_ = config.positive_vector("sigma", 3);
+    ins_ = pntfuse::resolve_ins_block(config, context(), pntfuse::kVelocity);
+  }
+  std::vector<std::string> block_labels() const override { return {ins_.label}; }
+  std::optional<pntfuse::MeasurementModel> generate_model(const pntfuse::Measurement& meas,
+                                                          const pntfuse::NavSolution& reference,
+                                                          const Eigen::VectorXd& x) const override {
+    pntfuse::MeasurementModel model;
+    model.H = Eigen::MatrixXd::Zero(3, ins_.size);
+    pntfuse::scatter_columns(model.H, 0, ins_.vel, sign_ * Eigen::Matrix3d::Identity());
+    model.R = sigma_.array().square().matrix().asDiagonal();
+    return pntfuse::with_measurement(std::move(model), meas, x,
+                                     [v = reference.v_ned, vel = ins_.vel, s = sign_](const Eigen::VectorXd& xs) {
+                                       return Eigen::VectorXd(v + s * pntfuse::gather(xs, vel));
+                                     });
+  }
+  std::optional<pntfuse::Measurement> simulate(const pntfuse::NavSolution& truth, const Eigen::VectorXd&,
+                                               pntfuse::Rng& rng) const override {
+    return pntfuse::Measurement{truth.t_s, truth.v_ned + pntfuse::gaussian_noise(sigma_, rng)};
+  }
+
+ private:
+  double sign_;
+  Eigen::VectorXd sigma_;
+  pntfuse::InsStates ins_;
+};
+
+class FlippedVelocitySensor : public VelocitySensor {
+ public:
+  FlippedVelocitySensor() : VelocitySensor(true) {}
 };
 
 std::vector<pntfuse::BlockInfo> toy_blocks() { return {{"toy", "toy", {"x1", "x2"}, false}}; }
@@ -176,6 +226,38 @@ TEST(ConformanceKit, CatchesBrokenProcessors) {
   EXPECT_NE(failures(ToyProcessor::Flaw::asymmetric_r).find("R is not symmetric"), std::string::npos);
 }
 
+// Without an inertial block of its own the kit checks the sign/frame convention against the
+// reference one (pinson15_ned, as the host would load it).
+TEST(ConformanceKit, CatchesAFlippedVelocitySignWithTheReferenceInertialBlock) {
+  const auto ins = kit::reference_inertial_block();
+  const std::vector<pntfuse::BlockInfo> blocks{kit::block_info(*ins, "pinson15_ned")};
+  kit::ProcessorChecks checks;
+  pntfuse::NavSolution reference;
+  reference.lat_rad = 0.7;
+  reference.lon_rad = -1.4;
+  reference.alt_m = 300.0;
+  reference.v_ned = Eigen::Vector3d(60.0, -20.0, 1.0);
+  checks.probes.push_back({reference, kit::reference_inertial_error(), {}});
+  checks.simulate_samples = 500;
+  kit::check_measurement_processor(*kit::make_configured<VelocitySensor>("sigma: 0.05", "vel", blocks), checks);
+
+  const std::string failures = failures_of([&] {
+    kit::check_measurement_processor(*kit::make_configured<FlippedVelocitySensor>("sigma: 0.05", "vel", blocks),
+                                     checks);
+  });
+  EXPECT_NE(failures.find("wrong sign, unit or frame of an INS error state?"), std::string::npos) << failures;
+  EXPECT_EQ(failures.find("central differences"), std::string::npos) << failures;  // consistent otherwise
+  EXPECT_EQ(failures.find("simulated innovations"), std::string::npos) << failures;
+
+  // An inertial block the reference does not match must be passed explicitly.
+  const std::vector<pntfuse::BlockInfo> other{{"ins", "my_ins", {"vel_n", "vel_e", "vel_d"}, true}};
+  const std::string mismatch = failures_of([&] {
+    kit::check_measurement_processor(*kit::make_configured<VelocitySensor>("sigma: 0.05", "vel", other), checks);
+  });
+  EXPECT_NE(mismatch.find("does not have the states of the reference inertial block"), std::string::npos)
+      << mismatch;
+}
+
 TEST(ConformanceKit, CatchesConfigurationsThatAreAcceptedOrBlameTheWrongKey) {
   const std::string accepted = failures_of([] {
     kit::expect_config_rejected<ToyBlock>({{"sigma: 2", "sigma"}});
@@ -195,4 +277,11 @@ TEST(ConformanceKit, CatchesAWrongKalmanUpdate) {
   });
   EXPECT_NE(failures.find("estimate after update"), std::string::npos);
   EXPECT_EQ(failures.find("gain K"), std::string::npos);  // the gain itself is right
+  const std::string no_clone = failures_of([] {
+    WrongSignFilter filter(true);
+    kit::check_fusion_strategy(filter);
+  });
+  EXPECT_NE(no_clone.find("clone() threw: fusion strategy '': clone() must return a new instance"),
+            std::string::npos)
+      << no_clone;
 }

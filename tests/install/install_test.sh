@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # End-to-end check of the installed SDK, driven by CTest (tests/install/CMakeLists.txt):
 #   install_test.sh STEP BUILD_DIR SOURCE_DIR WORK_DIR
-# Steps share WORK_DIR: install → example → covariance | monte_carlo, install → api_mismatch.
+# Steps share WORK_DIR: install → example → covariance | monte_carlo, install → api_mismatch,
+# install → registration.
 # Exit 0 pass, 1 fail, 77 skipped (the part of pntfuse it needs is not there yet).
 set -euo pipefail
 step=$1 build=$2 src=$3 work=$4
@@ -35,6 +36,10 @@ install)
            lib/libpntfuse_conformance.a; do
     need_file "$prefix/$f"
   done
+  # The host's side of the SDK (framework/sdk/internal) is not installed and not reachable.
+  [ ! -e "$prefix/include/pntfuse/internal" ] || fail "internal headers were installed"
+  ! grep -rqE 'mark_used|unused_keys|make_config_node|YAML::' "$prefix/include/pntfuse" ||
+    fail "installed headers expose host-only configuration API"
   shopt -s nullglob
   plugins=("$prefix"/lib/pntfuse/plugins/*.so)
   [ ${#plugins[@]} -gt 0 ] || fail "no built-in plugins in $prefix/lib/pntfuse/plugins"
@@ -61,7 +66,13 @@ example)
     -DCMAKE_INSTALL_PREFIX="$work/example-prefix" >/dev/null
   cmake --build "$example_build" -j"$jobs" >/dev/null
   need_file "$example_build/plugins/beacon_range.so"
-  ctest --test-dir "$example_build" --output-on-failure
+  # The kit test registered by the example's CMakeLists.txt (add_test), through ctest; its
+  # sign/frame check loads the installed pinson15_ned with no environment to find it.
+  [ -x "$example_build/beacon_range_test" ] || fail "the example's kit test was not built (no pntfuse::conformance?)"
+  report=$(ctest --test-dir "$example_build" --output-on-failure --no-tests=error 2>&1) ||
+    { echo "$report"; fail "the example's conformance test fails"; }
+  echo "$report"
+  grep -Eq "beacon_range_conformance .*Passed" <<<"$report" || fail "ctest did not run beacon_range_conformance"
   # Installed elsewhere than pntfuse, the plugin still finds the SDK (RUNPATH to its lib dir).
   cmake --install "$example_build" >/dev/null
   installed=$work/example-prefix/lib/pntfuse/plugins/beacon_range.so
@@ -160,6 +171,25 @@ api_mismatch)
   echo "$message"
   [ $rc -eq 2 ] || fail "validate exit code $rc, expected 2"
   grep -E "^error: " <<<"$message" | grep -qF "$expected" || fail "no error: line naming the plugin and both versions"
+  ;;
+
+registration)
+  # pntfuse_add_plugin takes the name from the sources' PNTFUSE_REGISTER_* line; without one the
+  # configuration fails saying so.
+  dir=$work/registration
+  rm -rf "$dir"
+  mkdir -p "$dir/src"
+  printf 'cmake_minimum_required(VERSION 3.20)\nproject(unregistered LANGUAGES CXX)\nfind_package(pntfuse REQUIRED)\npntfuse_add_plugin(SOURCES block.cpp)\n' >"$dir/src/CMakeLists.txt"
+  printf '#include <pntfuse/state_block.hpp>\n' >"$dir/src/block.cpp"
+  set +e
+  message=$(cmake -S "$dir/src" -B "$dir/build" -DCMAKE_PREFIX_PATH="$prefix" 2>&1)
+  rc=$?
+  set -e
+  [ $rc -ne 0 ] || fail "a plugin without PNTFUSE_REGISTER_* configured"
+  # (CMake wraps the message: compare with whitespace collapsed)
+  tr -s ' \n' '  ' <<<"$message" |
+    grep -qF 'expected exactly one PNTFUSE_REGISTER_<KIND>(Class, "name", version, summary) in SOURCES (block.cpp), found 0' ||
+    fail "no clear message for a plugin without registration:"$'\n'"$message"
   ;;
 
 *) fail "unknown step '$step'" ;;

@@ -5,6 +5,7 @@
 
 #include <pntfuse/runtime/plugin_loader.hpp>
 #include <pntfuse/runtime/scenario.hpp>
+#include <pntfuse/version.hpp>
 
 #include <cmath>
 #include <mutex>
@@ -87,9 +88,10 @@ TEST(PluginLoader, GoodPluginsOfEachKindLoadConfigureAndCompute) {
     EXPECT_EQ(r.measurements[0]->block_labels(), std::vector<std::string>{"blk"});
     block = r.state_blocks[0];
     sensor = r.measurements[0];
-    filter = r.make_strategy();
+    filter = r.clone_strategy();
   }
-  // The loader and the resolved scenario are gone; the instances keep their libraries loaded.
+  // The loader and the resolved scenario (with the configured strategy) are gone; the instances,
+  // the clone too, keep their libraries loaded.
   const std::vector<std::string> messages = logger.messages();
   EXPECT_NE(std::find(messages.begin(), messages.end(), "test_block 'blk' configured"), messages.end())
       << "the plugin did not log through the host's logger";
@@ -109,7 +111,7 @@ TEST(PluginLoader, GoodPluginsOfEachKindLoadConfigureAndCompute) {
   EXPECT_NEAR(filter->covariance()(0, 1), 0.0, 1e-15);
 }
 
-TEST(PluginLoader, MakeStrategyGivesAFreshConfiguredInstancePerCallFromManyThreads) {
+TEST(PluginLoader, CloneStrategyGivesAFreshConfiguredInstancePerCallFromManyThreads) {
   pntfuse::test::TempDir dir;
   dir.write("truth.csv", pntfuse::test::stationary_truth_csv());
   const fs::path file = dir.write("s.yaml", good_scenario());
@@ -117,9 +119,9 @@ TEST(PluginLoader, MakeStrategyGivesAFreshConfiguredInstancePerCallFromManyThrea
   const ResolvedScenario r = resolve_scenario(load_scenario(file), loader, null_logger());
   std::vector<std::shared_ptr<FusionStrategy>> made(8);
   std::vector<std::thread> threads;
-  for (std::size_t i = 0; i < made.size(); ++i) threads.emplace_back([&, i] { made[i] = r.make_strategy(); });
+  for (std::size_t i = 0; i < made.size(); ++i) threads.emplace_back([&, i] { made[i] = r.clone_strategy(); });
   for (std::thread& t : threads) t.join();
-  std::set<const FusionStrategy*> distinct;
+  std::set<const FusionStrategy*> distinct{r.strategy.get()};
   for (const auto& s : made) {
     ASSERT_TRUE(s);
     distinct.insert(s.get());
@@ -130,7 +132,8 @@ TEST(PluginLoader, MakeStrategyGivesAFreshConfiguredInstancePerCallFromManyThrea
     m.R = Eigen::MatrixXd::Constant(1, 1, 0.25);
     EXPECT_NEAR(s->update(m).S(0, 0), 3.0 + 1.0, 1e-12);
   }
-  EXPECT_EQ(distinct.size(), made.size());
+  EXPECT_EQ(distinct.size(), made.size() + 1);
+  EXPECT_EQ(r.strategy->num_states(), 0);
 }
 
 TEST(PluginLoader, SearchPathIsFrontDirsThenEnvironmentThenBesideTheBinary) {
@@ -144,6 +147,17 @@ TEST(PluginLoader, SearchPathIsFrontDirsThenEnvironmentThenBesideTheBinary) {
   EXPECT_EQ(PluginLoader::default_plugin_dir().filename(), "plugins");
 }
 
+TEST(PluginLoader, RelativeDirectoriesAreReportedAbsolute) {
+  const fs::path relative = fs::relative(kPluginDir, fs::current_path());
+  ASSERT_TRUE(relative.is_relative()) << relative;
+  PluginLoader loader(null_logger(), {relative});
+  loader.prepend_dirs({relative / "."});
+  EXPECT_EQ(loader.search_dirs()[0], kPluginDir / "");
+  EXPECT_EQ(loader.search_dirs()[1], kPluginDir);
+  EXPECT_EQ(loader.open("test_block", PluginKind::state_block)->info().file, kPluginDir / "test_block.so");
+  for (const DiscoveredPlugin& p : loader.discover()) EXPECT_TRUE(p.file.is_absolute()) << p.file;
+}
+
 struct BrokenCase {
   std::string plugin;
   PluginKind kind;
@@ -153,8 +167,14 @@ struct BrokenCase {
 std::vector<BrokenCase> broken_cases() {
   return {
       {"bad_api_version", PluginKind::state_block,
-       {"plugin 'bad_api_version'", "plugin API version 42", "this pntfuse has API version 1", "rebuild"}},
+       {"plugin 'bad_api_version'", "plugin API version " + std::to_string(kPluginApiVersion + 41),
+        "this pntfuse has API version " + std::to_string(kPluginApiVersion), "rebuild"}},
+      {"bad_layout", PluginKind::state_block,
+       {"plugin 'bad_layout'", "has sizeof(UpdateResult) = " + std::to_string(sizeof(UpdateResult) + 8),
+        "this pntfuse " + std::to_string(sizeof(UpdateResult)) + " (handshake field sizeof_update_result)",
+        "rebuild"}},
       {"bad_no_factory", PluginKind::state_block, {"plugin 'bad_no_factory'", "pntfuse_plugin_create"}},
+      {"bad_no_destroy", PluginKind::state_block, {"plugin 'bad_no_destroy'", "its deleter pntfuse_plugin_destroy"}},
       {"bad_kind", PluginKind::state_block, {"plugin 'bad_kind'", "is a measurement_processor, not a state_block"}},
       {"bad_missing_symbol", PluginKind::state_block,
        {"cannot load plugin 'bad_missing_symbol'", "pntfuse_test_function_nobody_defines"}},
@@ -212,11 +232,11 @@ TEST(PluginLoader, DiscoverReportsGoodAndBrokenPlugins) {
   std::map<std::string, DiscoveredPlugin> found;
   for (DiscoveredPlugin& p : loader.discover())
     if (p.file.parent_path() == kPluginDir) found[p.name] = p;
-  ASSERT_EQ(found.size(), 9u);
+  ASSERT_EQ(found.size(), 11u);
   for (const char* good : {"test_block", "test_sensor", "test_filter", "bad_kind", "bad_configure_throws",
                            "bad_ctor_throws"})
     EXPECT_TRUE(found[good].library) << good << ": " << found[good].error;
-  for (const char* bad : {"bad_api_version", "bad_no_factory", "bad_missing_symbol"}) {
+  for (const char* bad : {"bad_api_version", "bad_layout", "bad_no_factory", "bad_no_destroy", "bad_missing_symbol"}) {
     EXPECT_FALSE(found[bad].library) << bad;
     EXPECT_NE(found[bad].error.find(bad), std::string::npos) << found[bad].error;
   }
@@ -228,8 +248,8 @@ TEST(PluginLoader, DiscoverReportsGoodAndBrokenPlugins) {
 TEST(PluginLoaderCli, EveryBrokenPluginGivesOneErrorLineAndExitCode2) {
   pntfuse::test::TempDir dir;
   dir.write("truth.csv", pntfuse::test::stationary_truth_csv());
-  for (const std::string plugin : {"bad_api_version", "bad_no_factory", "bad_kind", "bad_missing_symbol",
-                                   "bad_ctor_throws", "bad_configure_throws"}) {
+  for (const std::string plugin : {"bad_api_version", "bad_layout", "bad_no_factory", "bad_no_destroy", "bad_kind",
+                                   "bad_missing_symbol", "bad_ctor_throws", "bad_configure_throws"}) {
     dir.write(plugin + ".yaml", good_scenario(plugin));
     const auto r = pntfuse::test::run_command(kBinary, "validate " + plugin + ".yaml", dir.path());
     EXPECT_EQ(r.exit_code, 2) << plugin << ": " << r.err;

@@ -1,7 +1,8 @@
 #include <pntfuse/runtime/engine.hpp>
 
+#include <pntfuse/kalman.hpp>
+
 #include <algorithm>
-#include <cmath>
 #include <utility>
 
 namespace pntfuse::runtime {
@@ -9,16 +10,6 @@ namespace {
 
 std::string shape(const Eigen::MatrixXd& M) {
   return std::to_string(M.rows()) + " x " + std::to_string(M.cols());
-}
-
-// Symmetric to 1e-9 relative to the largest entry (plugins may build R, Qd with rounding).
-bool is_symmetric(const Eigen::MatrixXd& M) {
-  const Eigen::Index n = M.rows();
-  const double tol = 1e-9 * M.cwiseAbs().maxCoeff();
-  for (Eigen::Index c = 0; c < n; ++c)
-    for (Eigen::Index r = c + 1; r < n; ++r)
-      if (std::abs(M(r, c) - M(c, r)) > tol) return false;
-  return true;
 }
 
 // Throws PluginCallError unless M is a finite, symmetric n x n matrix. `what` names M, with

@@ -1,8 +1,6 @@
 #include <pntfuse/runtime/plugin_loader.hpp>
 
-#include <pntfuse/fusion_strategy.hpp>
-#include <pntfuse/measurement_processor.hpp>
-#include <pntfuse/state_block.hpp>
+#include <pntfuse/registration.hpp>
 
 #include <boost/dll/runtime_symbol_info.hpp>
 #include <boost/dll/shared_library.hpp>
@@ -23,7 +21,9 @@ namespace fs = std::filesystem;
 struct PluginLibrary::Impl {
   boost::dll::shared_library library;
   using Create = Plugin*(char*, std::size_t);
+  using Destroy = void(Plugin*);
   Create* create = nullptr;
+  Destroy* destroy = nullptr;
 };
 
 PluginLibrary::PluginLibrary(std::unique_ptr<Impl> impl, LoadedPluginInfo info)
@@ -72,20 +72,28 @@ std::string check_handshake(const PluginHandshake& hs, const std::string& who) {
            eigen_version_text(host.eigen_version) + " (max align " +
            std::to_string(host.eigen_max_align_bytes) + "): rebuild the plugin against this SDK";
   const struct {
-    const char* type;
+    const char* field;
+    const char* type;  // e.g. "sizeof(NavSolution)"
     std::uint32_t plugin, host;
-  } sizes[] = {
-      {"sizeof(NavSolution)", hs.sizeof_nav_solution, host.sizeof_nav_solution},
-      {"alignof(NavSolution)", hs.alignof_nav_solution, host.alignof_nav_solution},
-      {"sizeof(MeasurementModel)", hs.sizeof_measurement_model, host.sizeof_measurement_model},
-      {"sizeof(DiscreteDynamics)", hs.sizeof_discrete_dynamics, host.sizeof_discrete_dynamics},
-      {"sizeof(PluginContext)", hs.sizeof_plugin_context, host.sizeof_plugin_context},
+  } layout[] = {
+#define PNTFUSE_LAYOUT_ENTRY(field, op, type) {#field, #op "(" #type ")", hs.field, host.field},
+      PNTFUSE_DETAIL_LAYOUT(PNTFUSE_LAYOUT_ENTRY)
+#undef PNTFUSE_LAYOUT_ENTRY
   };
-  for (const auto& s : sizes)
-    if (s.plugin != s.host)
-      return who + " has " + s.type + " = " + std::to_string(s.plugin) + ", this pntfuse " +
-             std::to_string(s.host) + ": rebuild the plugin against this SDK (same compiler flags)";
+  for (const auto& l : layout)
+    if (l.plugin != l.host)
+      return who + " has " + l.type + " = " + std::to_string(l.plugin) + ", this pntfuse " +
+             std::to_string(l.host) + " (handshake field " + l.field +
+             "): rebuild the plugin against this SDK (same compiler flags)";
   return {};
+}
+
+// Search directories are made absolute when they enter the path, so that every plugin file the
+// loader reports (`pntfuse plugins`, summary.json, messages) is absolute like the built-in ones.
+fs::path absolute_dir(const fs::path& dir) {
+  std::error_code ec;
+  const fs::path absolute = fs::absolute(dir, ec);
+  return (ec ? dir : absolute).lexically_normal();
 }
 
 std::vector<fs::path> env_plugin_dirs() {
@@ -133,23 +141,27 @@ std::string bare_message(const ConfigError& e) {
 
 }  // namespace
 
-PluginLoader::PluginLoader(const Logger& logger, std::vector<fs::path> front_dirs)
-    : logger_(logger), dirs_(std::move(front_dirs)) {
-  for (fs::path& d : env_plugin_dirs()) dirs_.push_back(std::move(d));
+PluginLoader::PluginLoader(const Logger& logger, std::vector<fs::path> front_dirs) : logger_(logger) {
+  prepend_dirs(front_dirs);
+  for (const fs::path& d : env_plugin_dirs()) dirs_.push_back(absolute_dir(d));
   dirs_.push_back(default_plugin_dir());
 }
 
 PluginLoader::~PluginLoader() = default;
 
 fs::path PluginLoader::default_plugin_dir() {
+  // Located from an object inside libpntfuse_sdk.so (a function's address could be a PLT stub
+  // of the executable).
   std::error_code ec;
-  const fs::path exe = boost::dll::program_location(ec);
-  if (ec) return fs::path(PNTFUSE_PLUGIN_SUBDIR);
-  return (exe.parent_path() / ".." / PNTFUSE_PLUGIN_SUBDIR).lexically_normal();
+  const fs::path sdk = boost::dll::symbol_location(null_logger(), ec);
+  if (ec) return fs::path(PNTFUSE_PLUGIN_LIBDIR_SUBDIR);
+  return absolute_dir(sdk.parent_path() / PNTFUSE_PLUGIN_LIBDIR_SUBDIR);
 }
 
 void PluginLoader::prepend_dirs(const std::vector<fs::path>& dirs) {
-  dirs_.insert(dirs_.begin(), dirs.begin(), dirs.end());
+  std::vector<fs::path> absolute;
+  for (const fs::path& d : dirs) absolute.push_back(absolute_dir(d));
+  dirs_.insert(dirs_.begin(), absolute.begin(), absolute.end());
 }
 
 std::shared_ptr<const PluginLibrary> PluginLoader::open_file(const fs::path& file) {
@@ -180,6 +192,9 @@ std::shared_ptr<const PluginLibrary> PluginLoader::open_file(const fs::path& fil
   if (!impl->library.has("pntfuse_plugin_create"))
     throw PluginError(who + " does not export its factory pntfuse_plugin_create (use PNTFUSE_REGISTER_*)");
   impl->create = &impl->library.get<PluginLibrary::Impl::Create>("pntfuse_plugin_create");
+  if (!impl->library.has("pntfuse_plugin_destroy"))
+    throw PluginError(who + " does not export its deleter pntfuse_plugin_destroy (use PNTFUSE_REGISTER_*)");
+  impl->destroy = &impl->library.get<PluginLibrary::Impl::Destroy>("pntfuse_plugin_destroy");
 
   // Strings are copied: the handshake's pointers die with the library.
   LoadedPluginInfo info{hs->name, hs->version, hs->summary ? hs->summary : "", hs->kind, file};
@@ -262,8 +277,7 @@ std::shared_ptr<Plugin> PluginLibrary::create_plugin(PluginContext context,
   if (!raw)
     throw PluginError(who + ": the plugin's constructor failed: " +
                       (error[0] ? std::string(error) : std::string("no reason given")));
-  // The deleter keeps the library loaded for as long as the instance lives.
-  std::shared_ptr<Plugin> plugin(raw, [impl = impl_](Plugin* p) { delete p; });
+  std::shared_ptr<Plugin> plugin = own(raw);
   plugin->attach(std::move(context));
 
   // Messages are copied out of the handlers before anything is thrown, so that no exception
@@ -284,6 +298,16 @@ std::shared_ptr<Plugin> PluginLibrary::create_plugin(PluginContext context,
     throw ConfigError(config.location(), config.key_path(),
                       "configuring " + who + " failed: " + failure);
   return plugin;
+}
+
+std::shared_ptr<Plugin> PluginLibrary::own(Plugin* plugin) const {
+  return std::shared_ptr<Plugin>(plugin, [impl = impl_](Plugin* p) { impl->destroy(p); });
+}
+
+std::shared_ptr<FusionStrategy> PluginLibrary::clone(const FusionStrategy& prototype) const {
+  std::unique_ptr<FusionStrategy> copy = prototype.clone();
+  FusionStrategy* strategy = copy.get();
+  return std::shared_ptr<FusionStrategy>(own(copy.release()), strategy);
 }
 
 }  // namespace pntfuse::runtime

@@ -80,7 +80,7 @@ class CovarianceDriver {
 }  // namespace
 
 CovarianceResult run_covariance_analysis(const RunPlan& plan, const Trajectory& truth, bool error_budget) {
-  FusionEngine engine(plan.layout, plan.blocks, plan.processors, plan.scenario->make_strategy());
+  FusionEngine engine(plan.layout, plan.blocks, plan.processors, plan.scenario->clone_strategy());
   CovarianceResult result;
   result.state_names = plan.layout->state_names();
   result.t_s = plan.epoch_times_s;

@@ -227,7 +227,7 @@ MonteCarloRunTrace simulate_run(const Plan& plan, long run) {
   const RunPlan& rp = *plan.run;
   MonteCarloRunTrace trace;
   trace.run = run;
-  FusionEngine engine(rp.layout, rp.blocks, rp.processors, rp.scenario->make_strategy());
+  FusionEngine engine(rp.layout, rp.blocks, rp.processors, rp.scenario->clone_strategy());
   MonteCarloDriver driver(plan, run, engine, trace);
   try {
     trace.counts = walk_timeline(rp, engine, driver);

@@ -2,7 +2,7 @@
 
 #include <pntfuse/runtime/scenario.hpp>
 
-#include "config_impl.hpp"
+#include <pntfuse/internal/config_node.hpp>
 
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/eventhandler.h>
@@ -36,7 +36,7 @@ std::string join(const std::vector<std::string>& words) {
 // Optional section: the child map, or nullopt when absent. A present non-map is an error.
 std::optional<ConfigNode> section(const ConfigNode& parent, const std::string& key) {
   if (!parent.has(key)) {
-    parent.mark_used(key);  // an explicitly empty section (`key:` / `key: ~`) is fine
+    ConfigNodeAccess::mark_used(parent, key);  // an explicitly empty section (`key:` / `key: ~`) is fine
     return std::nullopt;
   }
   ConfigNode node = parent.child(key);
@@ -121,7 +121,7 @@ std::vector<TimeWindow> read_windows(const ConfigNode& entry) {
 std::optional<ConfigNode> plugin_list(const ConfigNode& root, const std::string& key, bool required) {
   if (!root.has(key)) {
     if (required) root.fail(key, "missing required key (a list of plugin entries)");
-    root.mark_used(key);
+    ConfigNodeAccess::mark_used(root, key);
     return std::nullopt;
   }
   ConfigNode list = root.child(key);
@@ -260,11 +260,11 @@ namespace {
 // is at that key's line ("trajectroy: unknown key (did you mean 'trajectory'?)").
 void require_top_level(const ConfigNode& root, const std::string& key, const std::string& expected) {
   if (root.has(key)) return;
-  const YAML::Node& yaml = root.impl().node;
+  const YAML::Node& yaml = ConfigNodeAccess::impl(root).node;
   for (auto it = yaml.begin(); it != yaml.end(); ++it) {
     const std::string candidate = it->first.Scalar();
     if (candidate != key && detail::closest_word(candidate, {key}) == key)
-      throw ConfigError(detail::mark_text(root.impl().file, it->first.Mark()), candidate,
+      throw ConfigError(detail::mark_text(ConfigNodeAccess::impl(root).file, it->first.Mark()), candidate,
                         "unknown key (did you mean '" + key + "'?); '" + key + "' is required");
   }
   root.fail(key, "missing required key (" + expected + ")");
@@ -349,7 +349,7 @@ Scenario load_scenario_text(const std::string& text, const fs::path& file, const
 namespace {
 
 Scenario read_scenario(const YAML::Node& yaml, const fs::path& file) {
-  const ConfigNode root = make_config_node(yaml, file.string(), file.parent_path(), "", nullptr);
+  const ConfigNode root = ConfigNodeAccess::make(yaml, file.string(), file.parent_path(), "", nullptr);
 
   Scenario s;
   s.file = file;
@@ -370,7 +370,7 @@ Scenario read_scenario(const YAML::Node& yaml, const fs::path& file) {
       s.plugin_paths.push_back(p.is_absolute() ? p : (file.parent_path() / p).lexically_normal());
     }
   } else {
-    root.mark_used("plugin_paths");
+    ConfigNodeAccess::mark_used(root, "plugin_paths");
   }
 
   require_top_level(root, "trajectory", "a map with at least `file`");

@@ -3,6 +3,7 @@
 // Boost.DLL (RTLD_NOW | RTLD_LOCAL), checks its handshake and creates configured instances that
 // keep their library loaded. All loading happens on the main thread.
 #include <pntfuse/config.hpp>
+#include <pntfuse/fusion_strategy.hpp>
 #include <pntfuse/logging.hpp>
 #include <pntfuse/plugin.hpp>
 
@@ -42,8 +43,9 @@ struct DiscoveredPlugin {
 
 class PluginLoader {
  public:
-  // Search path: `front_dirs`, then $PNTFUSE_PLUGIN_PATH (colon-separated), then the
-  // directory beside the binary (<exe dir>/../lib/pntfuse/plugins).
+  // Search path: `front_dirs`, then $PNTFUSE_PLUGIN_PATH (colon-separated), then
+  // default_plugin_dir(). Relative directories are taken from the working directory and stored
+  // absolute, so every reported file is absolute.
   explicit PluginLoader(const Logger& logger, std::vector<std::filesystem::path> front_dirs = {});
   ~PluginLoader();
   PluginLoader(const PluginLoader&) = delete;
@@ -52,6 +54,9 @@ class PluginLoader {
   // Puts `dirs` (e.g. the scenario's plugin_paths) at the front of the search path.
   void prepend_dirs(const std::vector<std::filesystem::path>& dirs);
   const std::vector<std::filesystem::path>& search_dirs() const { return dirs_; }
+  // The plugins installed with the SDK library this process runs with: <dir of
+  // libpntfuse_sdk.so>/pntfuse/plugins, i.e. <prefix>/lib/pntfuse/plugins (beside the host's
+  // ../lib), in the build tree as in the install tree.
   static std::filesystem::path default_plugin_dir();
 
   // Finds and loads <name>.so and checks that it is a plugin of `kind`. Throws PluginError.
@@ -79,12 +84,19 @@ class PluginLibrary {
   template <class T>
   std::shared_ptr<T> create(PluginContext context, const ConfigNode& config) const;
 
+  // FusionStrategy::clone() of `prototype`, an instance created by this library: a configured
+  // copy with no states that, like `create`'s instances, keeps the library loaded. Thread-safe.
+  std::shared_ptr<FusionStrategy> clone(const FusionStrategy& prototype) const;
+
   struct Impl;
   explicit PluginLibrary(std::unique_ptr<Impl> impl, LoadedPluginInfo info);
   ~PluginLibrary();
 
  private:
   std::shared_ptr<Plugin> create_plugin(PluginContext context, const ConfigNode& config) const;
+  // Owns an instance of this library's: the deleter calls the library's pntfuse_plugin_destroy
+  // and keeps the library loaded until it has run.
+  std::shared_ptr<Plugin> own(Plugin* plugin) const;
   std::shared_ptr<Impl> impl_;
   LoadedPluginInfo info_;
 };
