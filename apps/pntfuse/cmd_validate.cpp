@@ -24,10 +24,7 @@ int validate(const std::vector<std::string>& argv) {
 
   const runtime::Scenario& s = resolved.scenario;
   const runtime::Trajectory truth = runtime::Trajectory::load_csv(s.trajectory.file, s.trajectory.columns, s.trajectory.smoothing);
-  // The checks `run` makes before computing anything, and nothing more.
-  const double run_length_s = s.trajectory.duration_s.value_or(truth.end_time_s() - truth.start_time_s() -
-                                                               s.trajectory.start_s.value_or(0.0));
-  runtime::check_scenario_sizes(s, run_length_s);
+  // The checks `run` makes before computing anything (sizes included), and nothing more.
   const runtime::RunPlan plan = runtime::plan_run(resolved, truth);
   std::printf("ok: %s (%s), %zu blocks, %zu measurements, %d states\n", s.name.c_str(), runtime::to_string(s.mode),
               resolved.state_blocks.size(), resolved.measurements.size(), plan.layout->num_states());
