@@ -1,21 +1,27 @@
 // bench_covariance [SCENARIO.yaml] [--repeats N]
 // Times `pntfuse run` of a covariance scenario in-process (truth and map reading, the run,
-// covariance.csv and summary.json; plots and error budget off), median over repeats, then the
-// same run at 1/4, 1/2 and 1 of its duration and with extra FOGM blocks, and compares the
-// per-epoch cost with a lower bound: the dense products a covariance filter cannot avoid,
-// timed at the rate this machine does a 16x16 matrix product with Eigen.
+// covariance.csv and summary.json; plots off), median over repeats: the analysis alone (error
+// budget off), the analysis with the error budget, the same analysis at 1/4, 1/2 and 1 of its
+// duration and with extra FOGM blocks. Every figure is also given as a ratio to a floor measured
+// in the same process: the dense algebra such a run cannot avoid, in fixed-size Eigen arithmetic
+// (16 states; per epoch Φ P Φᵀ + Qd and a Joseph-form update per measurement, with fixed-size
+// H, R, K and the run's own schedule of measurement sizes and update counts).
 #include <pntfuse/runtime/modes.hpp>
 #include <pntfuse/runtime/plugin_loader.hpp>
 #include <pntfuse/runtime/scenario.hpp>
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cstdio>
+#include <cstdlib>
+#include <ctime>
 #include <fstream>
+#include <random>
+#include <sched.h>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -30,12 +36,42 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+std::string cpu_model() {
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0) {
+      const std::size_t colon = line.find(':');
+      return colon == std::string::npos ? line : line.substr(colon + 2);
+    }
+  return "unknown";
+}
+
+// What `nproc` prints: the processors this process may run on.
+long available_processors() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof(set), &set) == 0) return CPU_COUNT(&set);
+  return ::sysconf(_SC_NPROCESSORS_ONLN);
+}
+
+std::string load_average() {
+  std::ifstream in("/proc/loadavg");
+  std::string one, five, fifteen;
+  in >> one >> five >> fifteen;
+  return one + " " + five + " " + fifteen;
+}
+
+struct SensorSchedule {
+  std::string label, plugin;
+  long updates = 0;
+};
+
 struct RunStats {
   double median_s = 0;
   double median_cpu_s = 0;  // process CPU time: less sensitive than wall time to a loaded machine
   long epochs = 0;
   int states = 0;
-  std::vector<int> update_sizes;  // measurement dimension per update epoch (one entry per processor)
+  std::vector<SensorSchedule> sensors;
 };
 
 RunStats time_run(const std::filesystem::path& scenario_file, const std::vector<std::string>& overrides,
@@ -60,6 +96,9 @@ RunStats time_run(const std::filesystem::path& scenario_file, const std::vector<
       const YAML::Node summary = YAML::LoadFile((out / "summary.json").string());
       stats.epochs = summary["epochs"].as<long>();
       stats.states = static_cast<int>(summary["final_sigma"].size());
+      for (const YAML::Node& s : summary["sensors"])
+        stats.sensors.push_back({s["label"].as<std::string>(), s["plugin"].as<std::string>(),
+                                 s["updates"].as<long>()});
     }
   }
   std::filesystem::remove_all(out);
@@ -68,17 +107,96 @@ RunStats time_run(const std::filesystem::path& scenario_file, const std::vector<
   return stats;
 }
 
-// Flop rate of a dense N x N product at this size (what Φ P Φᵀ runs at).
-double gemm_flops_per_s(int n) {
-  Eigen::MatrixXd A = Eigen::MatrixXd::Random(n, n), B = Eigen::MatrixXd::Random(n, n), C(n, n);
-  const int reps = 200000;
-  const auto t0 = Clock::now();
-  for (int i = 0; i < reps; ++i) {
-    C.noalias() = A * B;
-    A(0, 0) += 1e-12 * C(1, 1);
+// ---- Floor probe ---------------------------------------------------------------------------
+constexpr int kFloorStates = 16;
+using Matrix16 = Eigen::Matrix<double, kFloorStates, kFloorStates>;
+
+template <int M>
+struct FloorSensor {
+  Eigen::Matrix<double, M, kFloorStates> H;
+  Eigen::Matrix<double, M, M> R;
+  long updates = 0;  // applied at the first `updates` epochs, as in the run
+};
+
+// Joseph form with the optimal gain: K = P Hᵀ S⁻¹, P ← (I − K H) P (I − K H)ᵀ + K R Kᵀ.
+template <int M>
+void joseph_update(Matrix16& P, const FloorSensor<M>& s) {
+  const Eigen::Matrix<double, kFloorStates, M> PHt = P * s.H.transpose();
+  const Eigen::Matrix<double, M, M> S = s.H * PHt + s.R;
+  const Eigen::Matrix<double, kFloorStates, M> K = PHt * S.inverse();
+  const Matrix16 A = Matrix16::Identity() - K * s.H;
+  P = A * P * A.transpose() + K * s.R * K.transpose();
+}
+
+struct FloorProbe {
+  Matrix16 Phi, Qd, P0;
+  std::vector<FloorSensor<1>> scalar;
+  std::vector<FloorSensor<3>> three_axis;
+  std::vector<std::string> skipped;  // sensors whose measurement size the probe does not know
+  long epochs = 0;
+};
+
+// Measurement sizes of the processors in this tree (docs/sensors): position, NED and body
+// velocity are three-axis; altitude and the magnetic anomaly are scalar.
+int measurement_size(const std::string& plugin) {
+  if (plugin == "position" || plugin == "ned_velocity" || plugin == "body_velocity") return 3;
+  if (plugin == "altitude" || plugin == "magnetic_anomaly") return 1;
+  return 0;
+}
+
+FloorProbe make_floor_probe(const RunStats& run) {
+  FloorProbe probe;
+  probe.epochs = run.epochs;
+  std::mt19937_64 rng(42);
+  std::normal_distribution<double> g;
+  auto random = [&](auto& m, double scale) {
+    for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = scale * g(rng);
+  };
+  // A slowly varying, stable 16-state model (values do not matter for the operation count, but
+  // stay finite and normal over the run).
+  Matrix16 F;
+  random(F, 1e-3);
+  probe.Phi = Matrix16::Identity() + F;
+  Matrix16 L;
+  random(L, 1e-2);
+  probe.Qd = L * L.transpose();
+  probe.P0 = Matrix16::Identity();
+  for (const SensorSchedule& s : run.sensors) {
+    const int m = measurement_size(s.plugin);
+    if (m == 3) {
+      FloorSensor<3> f;
+      random(f.H, 1.0);
+      f.R = Eigen::Matrix3d::Identity();
+      f.updates = s.updates;
+      probe.three_axis.push_back(f);
+    } else if (m == 1) {
+      FloorSensor<1> f;
+      random(f.H, 1.0);
+      f.R(0, 0) = 1.0;
+      f.updates = s.updates;
+      probe.scalar.push_back(f);
+    } else {
+      probe.skipped.push_back(s.label + " (" + s.plugin + ")");
+    }
   }
-  const double s = std::chrono::duration<double>(Clock::now() - t0).count();
-  return 2.0 * n * n * n * reps / s;
+  return probe;
+}
+
+// One pass over the run: seconds (wall) and seconds (CPU).
+std::pair<double, double> run_floor_probe(const FloorProbe& probe, double& sink) {
+  const auto t0 = Clock::now();
+  const std::clock_t c0 = std::clock();
+  Matrix16 P = probe.P0;
+  for (long k = 0; k < probe.epochs; ++k) {
+    if (k > 0) P = probe.Phi * P * probe.Phi.transpose() + probe.Qd;
+    for (const FloorSensor<3>& s : probe.three_axis)
+      if (k < s.updates) joseph_update(P, s);
+    for (const FloorSensor<1>& s : probe.scalar)
+      if (k < s.updates) joseph_update(P, s);
+  }
+  sink += P.trace();
+  return {std::chrono::duration<double>(Clock::now() - t0).count(),
+          static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC};
 }
 
 // Scenario copy with `extra` FOGM blocks appended and paths made absolute (written to /tmp).
@@ -115,45 +233,69 @@ int main(int argc, char** argv) {
       scenario = a;
     }
   }
-  const std::vector<std::string> base{"output.plots=false", "error_budget=false"};
-  std::printf("scenario: %s (plots and error budget off), %d repeats, median wall time\n",
+  std::printf("machine: %s, nproc %ld, load average %s\n", cpu_model().c_str(),
+              available_processors(), load_average().c_str());
+  std::printf("scenario: %s, plots off, %d repeats, median wall time (process CPU time)\n",
               scenario.c_str(), repeats);
 
+  const std::vector<std::string> base{"output.plots=false", "error_budget=false"};
   const RunStats full = time_run(scenario, base, repeats);
-  const double per_epoch_us = 1e6 * full.median_s / static_cast<double>(full.epochs);
-  const double per_epoch_cpu_us = 1e6 * full.median_cpu_s / static_cast<double>(full.epochs);
-  std::printf("full run: %.3f s wall (%.3f s CPU) for %ld epochs, %d states: %.1f us per epoch "
-              "(all included)\n", full.median_s, full.median_cpu_s, full.epochs, full.states, per_epoch_us);
+  const RunStats budget = time_run(scenario, {"output.plots=false", "error_budget=true"}, repeats);
 
-  // Lower bound per epoch: Φ P Φᵀ (4N³) and, per scalar-equivalent measurement row m, P Hᵀ and
-  // K (H P) (4N²m); the Ottawa MagNav + LiDAR case has 1 (baro) + 1 (mag) + 3 (LiDAR) rows per
-  // epoch after the outage and 3 more with GPS before it: ~6.0 rows on average over 10,800 s.
-  const int n = full.states;
-  const double rows_per_epoch = 5.0 + 3.0 * 3501.0 / 10801.0;
-  const double flops = 4.0 * n * n * n + 4.0 * n * n * rows_per_epoch;
-  const double rate = gemm_flops_per_s(n);
-  const double bound_us = 1e6 * flops / rate;
-  std::printf("lower bound: %.0f flop per epoch at %.2f Gflop/s (Eigen %dx%d product) = %.2f us; "
-              "measured / bound = %.1f (wall), %.1f (CPU, %.1f us per epoch)\n", flops, rate * 1e-9, n, n,
-              bound_us, per_epoch_us / bound_us, per_epoch_cpu_us / bound_us, per_epoch_cpu_us);
+  // Floor: median of at least 5 passes, timed here, between the runs it is compared with.
+  const FloorProbe probe = make_floor_probe(full);
+  std::vector<double> floor_wall, floor_cpu;
+  double sink = 0.0;
+  for (int r = 0; r < std::max(5, repeats); ++r) {
+    const auto [wall, cpu] = run_floor_probe(probe, sink);
+    floor_wall.push_back(wall);
+    floor_cpu.push_back(cpu);
+  }
+  const double floor_s = median(floor_wall), floor_cpu_s = median(floor_cpu);
+  long updates = 0;
+  for (const auto& s : probe.three_axis) updates += s.updates;
+  for (const auto& s : probe.scalar) updates += s.updates;
+  std::printf("floor: fixed-size Eigen, %d states, %ld epochs (Φ P Φᵀ + Qd), %zu three-axis + %zu "
+              "scalar sensors (%ld Joseph updates with the run's schedule): %.4f s wall, %.4f s CPU, "
+              "%.2f us per epoch (checksum %.3g)\n",
+              kFloorStates, probe.epochs, probe.three_axis.size(), probe.scalar.size(), updates, floor_s,
+              floor_cpu_s, 1e6 * floor_s / static_cast<double>(probe.epochs), sink);
+  if (full.states != kFloorStates)
+    std::printf("  note: the scenario has %d states; the floor is the %d-state probe\n", full.states,
+                kFloorStates);
+  for (const std::string& s : probe.skipped)
+    std::printf("  note: %s not in the floor (measurement size unknown to the probe)\n", s.c_str());
 
-  std::printf("duration scaling (same scenario, trajectory.duration):\n");
+  auto report = [&](const char* what, const RunStats& s) {
+    std::printf("%s: %.3f s wall (%.3f s CPU) = %.2fx the floor (CPU %.2fx), %ld epochs, %d states, "
+                "%.1f us per epoch\n",
+                what, s.median_s, s.median_cpu_s, s.median_s / floor_s, s.median_cpu_s / floor_cpu_s,
+                s.epochs, s.states, 1e6 * s.median_s / static_cast<double>(s.epochs));
+  };
+  report("analysis (error budget off)", full);
+  report("analysis with the error budget", budget);
+  std::printf("  error budget / analysis = %.2fx wall (%.2fx CPU)\n", budget.median_s / full.median_s,
+              budget.median_cpu_s / full.median_cpu_s);
+
+  std::printf("duration scaling (error budget off, trajectory.duration):\n");
   double t_quarter = 0;
   for (double fraction : {0.25, 0.5, 1.0}) {
     std::vector<std::string> o = base;
     o.push_back("trajectory.duration=" + std::to_string(10800.0 * fraction));
     const RunStats s = time_run(scenario, o, repeats);
     if (fraction == 0.25) t_quarter = s.median_s;
-    std::printf("  %5.2fx duration: %.3f s wall, %.3f s CPU (%.2fx the quarter run)\n", fraction, s.median_s,
-                s.median_cpu_s, s.median_s / t_quarter);
+    std::printf("  %5.2fx duration: %.3f s wall, %.3f s CPU = %.2fx the floor (%.2fx the quarter run)\n",
+                fraction, s.median_s, s.median_cpu_s, s.median_s / floor_s, s.median_s / t_quarter);
   }
-  std::printf("state-count scaling (extra FOGM blocks, not observed):\n");
+  std::printf("state-count scaling (error budget off, extra FOGM blocks, not observed):\n");
   for (int extra : {0, 4, 8, 16}) {
     const std::filesystem::path file = with_extra_fogm(scenario, extra);
     const RunStats s = time_run(file, base, repeats);
     std::filesystem::remove(file);
-    std::printf("  %2d states: %.3f s wall, %.3f s CPU, %.1f us per epoch\n", s.states, s.median_s,
-                s.median_cpu_s, 1e6 * s.median_s / static_cast<double>(s.epochs));
+    std::printf("  %2d states: %.3f s wall, %.3f s CPU = %.2fx the floor, %.1f us per epoch\n", s.states,
+                s.median_s, s.median_cpu_s, s.median_s / floor_s,
+                1e6 * s.median_s / static_cast<double>(s.epochs));
   }
+  std::printf("load average at the end: %s\n", load_average().c_str());
   return 0;
 }

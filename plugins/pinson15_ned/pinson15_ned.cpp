@@ -3,9 +3,11 @@
 #include <pntfuse/earth.hpp>
 #include <pntfuse/rotation.hpp>
 
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 namespace pntfuse::inertial {
 namespace {
@@ -23,122 +25,390 @@ std::string format_vector(const Eigen::Vector3d& v) {
 
 // Discretization. F is nearly nilpotent (bias → tilt → velocity → position, 4 links) and its
 // only non-nilpotent dynamics are slow (Schuler ω_s ≈ 1.24e-3 rad/s, √(2g/R) ≈ 1.75e-3 1/s,
-// Earth and transport rates ≤ 1.2e-4 rad/s), so for steps of a few seconds the Taylor series
-//   Φ = Σ_k (F Δt)^k / k!
-// and the Van Loan series (Van Loan 1978, eq. (1.2)-(1.4) expanded term by term)
-//   Qd = Σ_k M_k Δt^{k+1}/(k+1)!,  M_0 = Qc,  M_k = F M_{k−1} + M_{k−1} Fᵀ
-// converge in ~10 terms. Each is stopped when every entry of the last term is below
-// kSeriesRelTol times the same entry of the sum, i.e. the truncation error is at the rounding
-// level entry by entry (pinson_discretize_test measures it against RK4 and against the exact
-// matrix exponential). The series use the block structure F = [[A, B], [0, D]] (A: 9x9
-// navigation errors, B: 9x6 bias coupling, D: diagonal FOGM decay) and Qc = diag(Q_nav, q_bias):
-// the bias blocks of Φ and Qd are the exact FOGM expressions and only 9x9 / 9x6 products are
-// formed (coefficient-based lazyProduct: at these sizes Eigen's blocked GEMM path costs more in
-// packing than in arithmetic), ~10 µs per step instead of ~100 µs for the exponential of the
-// 30x30 Van Loan matrix. Steps longer than kMaxSeriesStep_s (where the terms grow large before
-// they shrink and rounding in the sum starts to matter) or a series that does not converge
-// within kMaxSeriesTerms use the exact discretize() instead.
+// Earth and transport rates ≤ 1.2e-4 rad/s, FOGM 1/τ), so for steps of a few seconds the Taylor
+// series of Φ and the Van Loan series of Qd (Van Loan 1978, eq. (1.2)-(1.4) term by term)
+//   Φ  = Σ_k T_k,  T_0 = I,      T_k = F T_{k−1} Δt/k                      (= (FΔt)^k/k!)
+//   Qd = Σ_k M_k,  M_0 = Qc Δt,  M_k = (F M_{k−1} + M_{k−1} Fᵀ) Δt/(k+1)   (= L^k(Qc) Δt^{k+1}/(k+1)!)
+// converge in ~10 terms. Each is stopped when its last term is at the rounding level of the sum
+// entry by entry: |T_ij| ≤ 1e-16 |Φ_ij|, and for Qd (positive semi-definite, |Qd_ij| ≤
+// √(Qd_ii Qd_jj)) M_ij² ≤ (1e-16)² Qd_ii Qd_jj (no square roots; entries with a zero bound stay
+// exact zeros). Term counts at Δt = 1 s (references of pinson_discretize_test): Φ stops after
+// 8-10 terms and Qd after 8-9 (the total) or 9-11 (each split source, the gyro drive last, its
+// position block growing as Δt⁷); against a long-double evaluation the truncation reaches the
+// rounding level at 7 (Φ) and 10 (Qd) terms, so the entry-wise stop costs one or two terms, not
+// more, and is kept (the tests compare tiny entries relatively).
+//
+// Evaluation. With F = [[A, B], [0, D]] (A: 9x9 navigation errors, B: 9x6 bias coupling
+// [[0,0],[−C,0],[0,C]], D: diagonal FOGM decay) and Qc = diag(Q_nav, q_bias), the bias blocks
+// of Φ and Qd are closed forms (e^{DΔt}, q (e^{2dΔt} − 1)/(2d)) and the recursions reduce to
+//   Φ:  [T_A T_B]_k = (A [T_A T_B]_{k−1} + [0, B diag(e_{k−1})]) Δt/k,   e_k = (DΔt)^k/k!,
+//   Qd: Y = A M11 + M12 Bᵀ,  M11' = (Y + Yᵀ) h,  M12' = (A M12 + B diag(m22) + M12 D) h,
+//       m22' = 2 D m22 h,  h = Δt/(k+1).
+// A has 44 structural non-zeros of 81 (kPatternCol: the position rows, [f×] and [ω_in×] without
+// their diagonals, one entry of ∂ω_en/∂v per tilt row, δE only in its own row), so a product
+// A·W is 44 row axpys; the pattern is a compile-time constant (unrolled, no index loads) and F
+// is checked against it (anything else falls back to discretize()). The terms are kept as
+// 9-row row-major panels of 16 columns ([9 nav | 6 bias | pad], whole SSE2 packets): one A
+// pass per term updates the Φ panel and, for the total Qd, the Van Loan panel beside it.
+// With split_noise the four sources are not run as four Van Loan series: their Qd come from the
+// stored Φ terms (split_qd), Qd_s = Δt Σ_{j,l} G_j G_lᵀ/(j+l+1) with G_j = T_j E_s L_s, so the
+// powers of A are computed once for Φ and all sources. Horner's scheme was considered: it needs
+// the term count up front and does the same number of A products as the recursion. No heap
+// allocation until the DiscreteDynamics result is filled.
+// Measured per step at Δt = 1 s (HG9900 level flight; callgrind instructions, and CPU time on a
+// shared 2-core AMD EPYC, median of 7 x 5000 calls): total Qd 57 k instructions / 5.6 µs (the
+// former per-series 9x9 lazy products: 120 k / 12.3 µs); split_noise 88 k / 7.1 µs (former: one
+// series per source, 356 k / 35.9 µs); discretize() (30x30 Van Loan exponential) 59 µs.
+// Steps longer than kMaxSeriesStep_s (where the terms grow large before they shrink and rounding
+// in the sum starts to matter) or a series that does not converge within kMaxSeriesTerms use the
+// exact discretize() instead.
 constexpr double kSeriesRelTol = 1e-16;
 constexpr double kMaxSeriesStep_s = 10.0;
 constexpr int kMaxSeriesTerms = 40;
 constexpr int kNav = 9, kBias = 6;
+constexpr int kPanel = 16;     // columns per series: 9 navigation, 6 bias, 1 padding (even width)
+constexpr int kNavPanel = 10;  // the navigation columns and the padding
+constexpr int kNoiseSources = 4;
 
 using Matrix9d = Eigen::Matrix<double, kNav, kNav>;
-using Matrix96d = Eigen::Matrix<double, kNav, kBias>;
 using Vector6d = Eigen::Matrix<double, kBias, 1>;
 
-template <typename Derived>
-bool converged(const Eigen::MatrixBase<Derived>& term, const Eigen::MatrixBase<Derived>& sum) {
-  return (term.array().abs() <= kSeriesRelTol * sum.array().abs()).all();
-}
+// Structural non-zeros of A = F(0:9, 0:9) as built by error_dynamics(), row by row (44 of 81):
+// position rows (ρ-scaled latitude/height terms and the identity on velocity; δE enters only
+// its own row), velocity rows (δN, δD, the full velocity block, [f×] without its diagonal),
+// tilt rows (δN, δD, the single non-zero of ∂ω_en/∂v per row, [ω_in×] without its diagonal).
+constexpr int kPatternMax = 7;
+constexpr int kRowNnz[kNav] = {3, 4, 1, 7, 7, 7, 5, 5, 5};
+constexpr int kRowStart[kNav + 1] = {0, 3, 7, 8, 15, 22, 29, 34, 39, 44};
+constexpr int kPatternCol[kNav][kPatternMax] = {
+    {0, 2, 3},          {0, 1, 2, 4},       {5},                //
+    {0, 2, 3, 4, 5, 7, 8}, {0, 2, 3, 4, 5, 6, 8}, {0, 2, 3, 4, 5, 6, 7},  //
+    {0, 2, 4, 7, 8},    {0, 2, 3, 6, 8},    {0, 2, 4, 6, 7}};
+constexpr int kPatternNnz = kRowStart[kNav];
 
-// Qd is positive semi-definite, |Qd_ij| <= sqrt(Qd_ii Qd_jj): a term is negligible once every
-// entry is below the tolerance relative to that bound (entries with a zero bound stay exact
-// zeros). This converges in far fewer terms than entry-wise relative convergence of
-// off-diagonal entries that are tiny through cancellation, at the same accuracy relative to the
-// covariance they enter. `bias_variance` is the (closed-form) diagonal of the bias block.
-bool qd_converged(const Matrix9d& term11, const Matrix96d& term12, const Matrix9d& Qd11,
-                  const Vector6d& bias_variance) {
-  const Eigen::Matrix<double, kNav, 1> nav_scale = Qd11.diagonal().cwiseAbs().cwiseSqrt();
-  const Vector6d bias_scale = bias_variance.cwiseAbs().cwiseSqrt();
-  return (term11.array().abs() <= kSeriesRelTol * (nav_scale * nav_scale.transpose()).array()).all() &&
-         (term12.array().abs() <= kSeriesRelTol * (nav_scale * bias_scale.transpose()).array()).all();
-}
-
+// A on its pattern, the two 3x3 blocks of B (velocity rows x accelerometer bias = −C, tilt rows
+// x gyro bias = C) and the diagonal d of D (= −1/τ).
 struct Partition {
-  Matrix9d A;
-  Matrix96d B;
-  Vector6d d;  // diagonal of D, 1/s (= −1/τ)
+  std::array<double, kPatternNnz> a;
+  Eigen::Matrix3d B_accel, B_gyro;
+  Vector6d d;
 };
 
-Partition partition(const Matrix15d& F) {
-  return {F.topLeftCorner<kNav, kNav>(), F.topRightCorner<kNav, kBias>(),
-          F.bottomRightCorner<kBias, kBias>().diagonal()};
+// False if F has a non-zero outside that structure (generate_dynamics then uses discretize()).
+bool partition(const Matrix15d& F, Partition& p) {
+  Matrix9d A = F.topLeftCorner<kNav, kNav>();
+  for (int i = 0; i < kNav; ++i)
+    for (int t = 0; t < kRowNnz[i]; ++t) {
+      double& entry = A(i, kPatternCol[i][t]);
+      p.a[kRowStart[i] + t] = entry;
+      entry = 0.0;
+    }
+  Eigen::Matrix<double, kNav, kBias> B = F.topRightCorner<kNav, kBias>();
+  p.B_accel = B.block<3, 3>(kVel, 0);
+  p.B_gyro = B.block<3, 3>(kTilt, 3);
+  B.block<3, 3>(kVel, 0).setZero();
+  B.block<3, 3>(kTilt, 3).setZero();
+  Eigen::Matrix<double, kBias, kBias> D = F.bottomRightCorner<kBias, kBias>();
+  p.d = D.diagonal();
+  D.diagonal().setZero();
+  return A.isZero(0.0) && B.isZero(0.0) && D.isZero(0.0) &&
+         F.bottomLeftCorner<kBias, kNav>().isZero(0.0) && (p.d.array() != 0.0).all();
 }
 
-// Φ = [[Φ_A, Φ_B], [0, e^{DΔt}]]; the k-th Taylor term of Φ_B is (A T_B + B D^{k−1}Δt^{k−1}/(k−1)!) Δt/k.
-bool phi_series(const Partition& F, double dt_s, Matrix15d& Phi) {
-  Matrix9d TA = Matrix9d::Identity(), PhiA = TA;
-  Matrix96d TB = Matrix96d::Zero(), PhiB = TB;
-  Vector6d TD = Vector6d::Ones();
-  for (int k = 1; k <= kMaxSeriesTerms; ++k) {
-    const double h = dt_s / k;
-    // lazyProduct does not guard against aliasing: evaluate into new matrices.
-    const Matrix96d TB_next = (F.A.lazyProduct(TB) + F.B * TD.asDiagonal()) * h;
-    const Matrix9d TA_next = F.A.lazyProduct(TA) * h;
-    TB = TB_next;
-    TA = TA_next;
-    TD = TD.cwiseProduct(F.d) * h;
-    PhiA += TA;
-    PhiB += TB;
-    if (converged(TA, PhiA) && converged(TB, PhiB)) {
-      Phi.setZero();
-      Phi.topLeftCorner<kNav, kNav>() = PhiA;
-      Phi.topRightCorner<kNav, kBias>() = PhiB;
-      Phi.bottomRightCorner<kBias, kBias>().diagonal() = (F.d * dt_s).array().exp().matrix();
-      return true;
-    }
+// dst(0:kPanel) += Σ_t a_it W(j_t, col:col+kPanel) for the pattern row I: the pattern is a
+// compile-time constant, so the loops unroll into straight 16-wide axpys on registers.
+template <int I, int Cols, int Width>
+inline void pattern_row(const double* a, const double (&W)[kNav][Width], int col, double* dst) {
+  double acc[Cols] = {};
+  for (int t = 0; t < kRowNnz[I]; ++t) {
+    const double v = a[kRowStart[I] + t];
+    const double* w = &W[kPatternCol[I][t]][col];
+    for (int c = 0; c < Cols; ++c) acc[c] += v * w[c];
   }
-  return false;
+  for (int c = 0; c < Cols; ++c) dst[c] += acc[c];
 }
 
-// Van Loan series on the partition M = [[M11, M12], [M12ᵀ, diag(m22)]]:
-//   M11' = (A M11 + B M12ᵀ) + (·)ᵀ,  M12' = A M12 + B diag(m22) + M12 D,  m22' = 2 D m22.
-// The bias block sums in closed form: Σ_k (2d)^k Δt^{k+1}/(k+1)! q = q expm1(2dΔt)/(2d).
-bool qd_series(const Partition& F, const Matrix9d& Q11, const Vector6d& q22, double dt_s,
-               Matrix15d& Qd) {
-  Matrix9d M11 = Q11;
-  Matrix96d M12 = Matrix96d::Zero();
-  Vector6d m22 = q22;
-  double coefficient = dt_s;  // Δt^{k+1}/(k+1)!
-  Matrix9d Qd11 = coefficient * M11;
-  Matrix96d Qd12 = Matrix96d::Zero();
-  Vector6d bias_variance;
-  for (int i = 0; i < kBias; ++i) {
-    const double two_d = 2.0 * F.d(i);
-    bias_variance(i) = q22(i) * std::expm1(two_d * dt_s) / two_d;
+// dst(i, dst_col:dst_col+Cols) += (A · W(:, col:col+Cols))(i, :) for all rows. Kept out of line:
+// inlined into its callers, GCC no longer keeps the accumulators in registers.
+template <int Cols, int Width, int DstWidth, std::size_t... I>
+[[gnu::noinline]] void pattern_multiply(const double* a, const double (&W)[kNav][Width], int col,
+                             double (&dst)[kNav][DstWidth], int dst_col, std::index_sequence<I...>) {
+  (pattern_row<static_cast<int>(I), Cols>(a, W, col, &dst[I][dst_col]), ...);
+}
+
+// Navigation and bias parts of one continuous noise source (Qc = diag(nav, diag(bias))).
+struct NoiseBlock {
+  Matrix9d nav = Matrix9d::Zero();
+  Vector6d bias = Vector6d::Zero();
+};
+
+// The terms of the Φ series, kept for the split noise sources (split_qd).
+struct PhiTerms {
+  int count = 0;                                          // terms 0 .. count−1
+  alignas(16) double T[kMaxSeriesTerms + 1][kNav][kPanel];  // [T_A T_B] of term k
+  std::array<Vector6d, kMaxSeriesTerms + 1> e;             // (DΔt)^k/k!
+};
+
+// The series of Φ and of S Van Loan noise series (see above), in row-major panels of kPanel
+// columns: panel 0 holds [T_A T_B], panel s+1 holds [M11 M12] of source s; with `store`, the Φ
+// terms are also kept. Each series stops at its own convergence; run() returns false if one did
+// not converge.
+template <int S>
+class SeriesDiscretizer {
+ public:
+  SeriesDiscretizer(const Partition& F, const std::array<NoiseBlock, S>& noise, double dt_s,
+                    PhiTerms* store = nullptr)
+      : F_(F), dt_(dt_s), store_(store) {
+    double(&T)[kNav][kWidth] = term_[0];
+    for (int i = 0; i < kNav; ++i)
+      for (int c = 0; c < kWidth; ++c) T[i][c] = 0.0;
+    for (int i = 0; i < kNav; ++i) T[i][i] = 1.0;
+    e_.setOnes();
+    for (int s = 0; s < S; ++s) {
+      const int c0 = panel(s);
+      for (int i = 0; i < kNav; ++i)
+        for (int j = 0; j < kNav; ++j)
+          T[i][c0 + j] = 0.5 * (noise[s].nav(i, j) + noise[s].nav(j, i)) * dt_s;
+      m22_[s] = noise[s].bias * dt_s;
+      bias_axes_[s] = {(noise[s].bias.template head<3>().array() != 0.0).any(),
+                       (noise[s].bias.template tail<3>().array() != 0.0).any()};
+      has_bias_noise_[s] = bias_axes_[s][0] || bias_axes_[s][1];
+      for (int i = 0; i < kBias; ++i) {
+        const double two_d = 2.0 * F.d(i);
+        bias_variance_[s](i) = noise[s].bias(i) * std::expm1(two_d * dt_s) / two_d;
+        bias_bound_[s][i] = std::abs(bias_variance_[s](i));
+      }
+    }
+    std::copy(&T[0][0], &T[0][0] + kNav * kWidth, &sum_[0][0]);
+    if (store_) keep_phi_term(T);
   }
-  for (int k = 1; k <= kMaxSeriesTerms; ++k) {
-    const Matrix9d FM11 = F.A.lazyProduct(M11) + F.B.lazyProduct(M12.transpose());
-    const Matrix96d M12_next =
-        F.A.lazyProduct(M12) + F.B * m22.asDiagonal() + M12 * F.d.asDiagonal();
-    M12 = M12_next;
-    M11 = FM11 + FM11.transpose();
-    m22 = 2.0 * F.d.cwiseProduct(m22);
-    coefficient *= dt_s / (k + 1);
-    const Matrix9d term11 = coefficient * M11;
-    const Matrix96d term12 = coefficient * M12;
-    Qd11 += term11;
-    Qd12 += term12;
-    if (qd_converged(term11, term12, Qd11, bias_variance)) {
-      Qd.topLeftCorner<kNav, kNav>() = 0.5 * (Qd11 + Qd11.transpose());
-      Qd.topRightCorner<kNav, kBias>() = Qd12;
-      Qd.bottomLeftCorner<kBias, kNav>() = Qd12.transpose();
-      Qd.bottomRightCorner<kBias, kBias>() = bias_variance.asDiagonal();
-      return true;
+
+  bool run() {
+    std::array<bool, S + 1> done{};
+    for (int k = 1; k <= kMaxSeriesTerms; ++k) {
+      // A converged panel is no longer computed.
+      const double(&W)[kNav][kWidth] = term_[cur_];
+      double(&N)[kNav][kWidth] = term_[1 - cur_];
+      const double h_phi = dt_ / k, h = dt_ / (k + 1);
+      if (!done[0]) {
+        phi_term(W, N, h_phi);
+        if (store_) keep_phi_term(N);
+      }
+      for (int s = 0; s < S; ++s)
+        if (!done[s + 1]) qd_term(W, N, s, h);
+      cur_ = 1 - cur_;
+      bool all = true;
+      if (!done[0]) all = done[0] = phi_converged();
+      for (int s = 0; s < S; ++s)
+        if (!done[s + 1]) all = (done[s + 1] = qd_converged(s)) && all;
+      if (all) return true;
+    }
+    return false;
+  }
+
+  // Results, written into the 15x15 (dynamic) matrices of the DiscreteDynamics.
+  void phi(Eigen::MatrixXd& Phi) const {
+    Phi.setZero(kStates, kStates);
+    for (int j = 0; j < kStates; ++j)
+      for (int i = 0; i < kNav; ++i) Phi(i, j) = sum_[i][j];
+    Phi.bottomRightCorner<kBias, kBias>().diagonal() = (F_.d * dt_).array().exp().matrix();
+  }
+  void qd(int s, Eigen::MatrixXd& Qd) const {
+    Qd.resize(kStates, kStates);
+    const int c0 = panel(s);
+    for (int j = 0; j < kNav; ++j)
+      for (int i = 0; i < kNav; ++i) Qd(i, j) = sum_[i][c0 + j];  // symmetric by construction
+    for (int c = 0; c < kBias; ++c)
+      for (int i = 0; i < kNav; ++i) Qd(i, kNav + c) = Qd(kNav + c, i) = sum_[i][c0 + kNav + c];
+    Qd.bottomRightCorner<kBias, kBias>() = bias_variance_[s].asDiagonal();
+  }
+
+ private:
+  static constexpr int kStates = kNav + kBias;
+  static constexpr int kWidth = kPanel * (S + 1);
+  static constexpr int panel(int source) { return kPanel * (source + 1); }
+
+  void keep_phi_term(const double (&T)[kNav][kWidth]) {
+    for (int i = 0; i < kNav; ++i)
+      for (int c = 0; c < kPanel; ++c) store_->T[store_->count][i][c] = T[i][c];
+    store_->e[store_->count++] = e_;
+  }
+
+  // Φ: T' = (A T + [0, B diag(e)]) h, built in place in the next term's panel 0.
+  void phi_term(const double (&W)[kNav][kWidth], double (&N)[kNav][kWidth], double h) {
+    double a[kPatternNnz];
+    for (int e = 0; e < kPatternNnz; ++e) a[e] = F_.a[e] * h;
+    for (int i = 0; i < kNav; ++i)
+      for (int c = 0; c < kPanel; ++c) N[i][c] = 0.0;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) {
+        N[kVel + r][kNav + c] = h * F_.B_accel(r, c) * e_(c);
+        N[kTilt + r][kNav + 3 + c] = h * F_.B_gyro(r, c) * e_(3 + c);
+      }
+    pattern_multiply<kPanel>(a, W, 0, N, 0, std::make_index_sequence<kNav>{});
+    for (int i = 0; i < kNav; ++i)
+      for (int c = 0; c < kPanel; ++c) sum_[i][c] += N[i][c];
+    e_ = e_.cwiseProduct(F_.d) * h;
+  }
+
+  // Qd source s: Y = (A M11 + M12 Bᵀ) h, M11' = Y + Yᵀ, M12' = (A M12 + B diag(m22) + M12 D) h.
+  // A source without bias noise keeps M12 = 0 and needs only the 9 navigation columns.
+  void qd_term(const double (&W)[kNav][kWidth], double (&N)[kNav][kWidth], int s, double h) {
+    const int c0 = panel(s), c12 = c0 + kNav;
+    double a[kPatternNnz];
+    for (int e = 0; e < kPatternNnz; ++e) a[e] = F_.a[e] * h;
+    double out[kNav][kPanel] = {};
+    if (!has_bias_noise_[s]) {
+      pattern_multiply<kNavPanel>(a, W, c0, out, 0, std::make_index_sequence<kNav>{});
+    } else {
+      const bool accel = bias_axes_[s][0], gyro = bias_axes_[s][1];
+      for (int i = 0; i < kNav; ++i) {
+        const double* m12 = &W[i][c12];
+        for (int r = 0; r < 3; ++r) {
+          if (accel)
+            out[i][kVel + r] = h * (F_.B_accel(r, 0) * m12[0] + F_.B_accel(r, 1) * m12[1] +
+                                    F_.B_accel(r, 2) * m12[2]);
+          if (gyro)
+            out[i][kTilt + r] = h * (F_.B_gyro(r, 0) * m12[3] + F_.B_gyro(r, 1) * m12[4] +
+                                     F_.B_gyro(r, 2) * m12[5]);
+        }
+        for (int c = 0; c < kBias; ++c) out[i][kNav + c] = h * F_.d(c) * m12[c];
+      }
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) {
+          out[kVel + r][kNav + c] += h * F_.B_accel(r, c) * m22_[s](c);
+          out[kTilt + r][kNav + 3 + c] += h * F_.B_gyro(r, c) * m22_[s](3 + c);
+        }
+      m22_[s] = 2.0 * h * F_.d.cwiseProduct(m22_[s]);
+      pattern_multiply<kPanel>(a, W, c0, out, 0, std::make_index_sequence<kNav>{});
+    }
+    for (int i = 0; i < kNav; ++i) {
+      for (int j = 0; j < kNav; ++j) N[i][c0 + j] = out[i][j] + out[j][i];
+      for (int c = kNav; c < kPanel; ++c) N[i][c0 + c] = out[i][c];
+      for (int c = 0; c < kPanel; ++c) sum_[i][c0 + c] += N[i][c0 + c];
     }
   }
-  return false;
+
+  bool phi_converged() const {
+    const double(&T)[kNav][kWidth] = term_[cur_];
+    for (int i = 0; i < kNav; ++i)
+      for (int j = 0; j < kStates; ++j)
+        if (!(std::abs(T[i][j]) <= kSeriesRelTol * std::abs(sum_[i][j]))) return false;
+    return true;
+  }
+
+  // M_ij² ≤ tol² Qd_ii Qd_jj (navigation columns) and ≤ tol² Qd_ii q_jj (bias columns, with the
+  // closed-form bias variance q).
+  bool qd_converged(int s) const {
+    const double(&T)[kNav][kWidth] = term_[cur_];
+    const int c0 = panel(s);
+    double var[kStates];
+    for (int i = 0; i < kNav; ++i) var[i] = std::abs(sum_[i][c0 + i]);
+    for (int c = 0; c < kBias; ++c) var[kNav + c] = bias_bound_[s][c];
+    constexpr double tol2 = kSeriesRelTol * kSeriesRelTol;
+    for (int i = 0; i < kNav; ++i) {
+      const double row_bound = tol2 * var[i];
+      for (int j = 0; j < kStates; ++j) {
+        const double m = T[i][c0 + j];
+        if (!(m * m <= row_bound * var[j])) return false;
+      }
+    }
+    return true;
+  }
+
+  const Partition& F_;
+  const double dt_;
+  PhiTerms* store_;
+  alignas(16) double term_[2][kNav][kWidth];  // current and next term
+  alignas(16) double sum_[kNav][kWidth];
+  int cur_ = 0;
+  Vector6d e_;                             // (DΔt)^k/k! for the Φ coupling
+  std::array<Vector6d, S> m22_;            // bias block of the current Qd term
+  std::array<Vector6d, S> bias_variance_;  // closed-form bias block of Qd
+  std::array<std::array<double, kBias>, S> bias_bound_;
+  std::array<bool, S> has_bias_noise_{};
+  std::array<std::array<bool, 2>, S> bias_axes_{};  // accelerometer / gyro bias noise present
+};
+
+// A noise source as Qc = E L Lᵀ Eᵀ: the three states from `first` driven through the 3x3 factor
+// L (diagonal for the bias drives).
+struct NoiseFactor {
+  int first;
+  Eigen::Matrix3d L;
+};
+
+// Qd of each noise source from the terms of the Φ series (split_noise): with Φ(uΔt) = Σ_j T_j u^j
+// and G_j = T_j E L,
+//   Qd = ∫_0^Δt Φ(s) Qc Φ(s)ᵀ ds = Δt Σ_{j,l} G_j G_lᵀ / (j + l + 1),
+// exact for the truncated series (no quadrature), so the terms already computed for Φ serve all
+// sources; evaluated as Y + Yᵀ with Y = Σ_j G_j Z_jᵀ, Z_j = G_j/(2(2j+1)) + Σ_{l>j} G_l/(j+l+1),
+// all sources side by side (G_j: 9 navigation rows, padded to 10 for whole SSE2 packets, x 3
+// columns per source). Bias rows: G_j = e_j ∘ L (diagonal), so the navigation x bias block is
+// Δt L_cc Σ_j G_j(:, c) Σ_l e_l(c)/(j+l+1), the bias x bias block the closed form.
+template <std::size_t S>
+void split_qd(const PhiTerms& terms, const std::array<NoiseFactor, S>& factors,
+              const std::array<Vector6d, S>& bias_variance, double dt_s,
+              std::array<Eigen::MatrixXd*, S> Qd) {
+  constexpr int kRows = kNav + 1;  // padded column length
+  constexpr int kCols = 3 * static_cast<int>(S);
+  static const std::array<double, 2 * kMaxSeriesTerms + 2> inverse = [] {
+    std::array<double, 2 * kMaxSeriesTerms + 2> v{};
+    for (std::size_t n = 1; n < v.size(); ++n) v[n] = 1.0 / static_cast<double>(n);
+    return v;
+  }();
+  const int K = terms.count;
+  // G[j][c][r]: column c (3 per source) of G_j, navigation row r.
+  alignas(16) double G[kMaxSeriesTerms + 1][kCols][kRows];
+  for (int j = 0; j < K; ++j)
+    for (std::size_t s = 0; s < S; ++s) {
+      const NoiseFactor& f = factors[s];
+      for (int c = 0; c < 3; ++c) {
+        double* g = G[j][3 * s + c];
+        for (int r = 0; r < kNav; ++r)
+          g[r] = terms.T[j][r][f.first] * f.L(0, c) + terms.T[j][r][f.first + 1] * f.L(1, c) +
+                 terms.T[j][r][f.first + 2] * f.L(2, c);
+        g[kNav] = 0.0;
+      }
+    }
+  alignas(16) double Y[S][kRows][kRows] = {};  // Y[s][i] = column i
+  alignas(16) double Z[kCols][kRows];
+  for (int j = 0; j < K; ++j) {
+    const double w = 0.5 * inverse[2 * j + 1];
+    for (int c = 0; c < kCols; ++c)
+      for (int r = 0; r < kRows; ++r) Z[c][r] = w * G[j][c][r];
+    for (int l = j + 1; l < K; ++l) {
+      const double v = inverse[j + l + 1];
+      for (int c = 0; c < kCols; ++c)
+        for (int r = 0; r < kRows; ++r) Z[c][r] += v * G[l][c][r];
+    }
+    // Y_s += G_j Z_jᵀ (source s's three columns).
+    for (std::size_t s = 0; s < S; ++s)
+      for (int c = 3 * static_cast<int>(s); c < 3 * static_cast<int>(s) + 3; ++c)
+        for (int i = 0; i < kNav; ++i) {
+          const double z = Z[c][i];
+          for (int r = 0; r < kRows; ++r) Y[s][i][r] += z * G[j][c][r];
+        }
+  }
+  for (std::size_t s = 0; s < S; ++s) {
+    Eigen::MatrixXd& Q = *Qd[s];
+    const NoiseFactor& f = factors[s];
+    Q.setZero(kNav + kBias, kNav + kBias);
+    for (int i = 0; i < kNav; ++i)
+      for (int r = 0; r < kNav; ++r) Q(r, i) = dt_s * (Y[s][i][r] + Y[s][r][i]);
+    if (f.first < kNav) continue;
+    const int b = f.first - kNav;
+    for (int c = 0; c < 3; ++c) {
+      double cross[kRows] = {};
+      for (int j = 0; j < K; ++j) {
+        double h = 0.0;
+        for (int l = 0; l < K; ++l) h += inverse[j + l + 1] * terms.e[l](b + c);
+        for (int r = 0; r < kRows; ++r) cross[r] += h * G[j][3 * s + c][r];
+      }
+      const double scale = dt_s * f.L(c, c);
+      for (int r = 0; r < kNav; ++r) Q(r, f.first + c) = Q(f.first + c, r) = scale * cross[r];
+      Q(f.first + c, f.first + c) = bias_variance[s](b + c);
+    }
+  }
 }
 
 Matrix15d block_diagonal(int offset, const Eigen::Matrix3d& block) {
@@ -300,19 +570,46 @@ Matrix15d Pinson15Ned::error_dynamics(const NavSolution& ref) const {
   return F;
 }
 
-std::vector<NoiseTerm> Pinson15Ned::noise_terms(const Eigen::Matrix3d& C_b_n) const {
+namespace {
+
+// The four continuous noise sources of noise_terms(), as navigation / bias blocks.
+std::array<NoiseBlock, kNoiseSources> noise_blocks(const ImuErrorModel& imu, const Eigen::Matrix3d& C) {
+  std::array<NoiseBlock, kNoiseSources> q;
   // White accelerometer / gyro noise enters through C_b^n; FOGM drive 2σ²/τ per axis.
+  q[0].nav.block<3, 3>(kVel, kVel) = C * diag_squared(imu.accel_random_walk_sigma) * C.transpose();
+  q[1].nav.block<3, 3>(kTilt, kTilt) = C * diag_squared(imu.gyro_random_walk_sigma) * C.transpose();
+  q[2].bias.head<3>() = 2.0 * imu.accel_bias_sigma.array().square() / imu.accel_bias_tau_s.array();
+  q[3].bias.tail<3>() = 2.0 * imu.gyro_bias_sigma.array().square() / imu.gyro_bias_tau_s.array();
+  return q;
+}
+
+// The same sources as factors (split_qd): Qc_s = E L Lᵀ Eᵀ.
+std::array<NoiseFactor, kNoiseSources> noise_factors(const ImuErrorModel& imu, const Eigen::Matrix3d& C) {
   const Eigen::Vector3d accel_drive =
-      2.0 * imu_.accel_bias_sigma.array().square() / imu_.accel_bias_tau_s.array();
+      (2.0 * imu.accel_bias_sigma.array().square() / imu.accel_bias_tau_s.array()).sqrt();
   const Eigen::Vector3d gyro_drive =
-      2.0 * imu_.gyro_bias_sigma.array().square() / imu_.gyro_bias_tau_s.array();
-  return {
-      {"velocity_random_walk",
-       block_diagonal(kVel, C_b_n * diag_squared(imu_.accel_random_walk_sigma) * C_b_n.transpose())},
-      {"angle_random_walk",
-       block_diagonal(kTilt, C_b_n * diag_squared(imu_.gyro_random_walk_sigma) * C_b_n.transpose())},
-      {"accel_bias_drive", block_diagonal(kAccelBias, accel_drive.asDiagonal())},
-      {"gyro_bias_drive", block_diagonal(kGyroBias, gyro_drive.asDiagonal())}};
+      (2.0 * imu.gyro_bias_sigma.array().square() / imu.gyro_bias_tau_s.array()).sqrt();
+  return {{{kVel, C * imu.accel_random_walk_sigma.asDiagonal()},
+           {kTilt, C * imu.gyro_random_walk_sigma.asDiagonal()},
+           {kAccelBias, accel_drive.asDiagonal()},
+           {kGyroBias, gyro_drive.asDiagonal()}}};
+}
+
+const std::array<const char*, kNoiseSources> kNoiseNames{
+    "velocity_random_walk", "angle_random_walk", "accel_bias_drive", "gyro_bias_drive"};
+
+}  // namespace
+
+std::vector<NoiseTerm> Pinson15Ned::noise_terms(const Eigen::Matrix3d& C_b_n) const {
+  const std::array<NoiseBlock, kNoiseSources> q = noise_blocks(imu_, C_b_n);
+  std::vector<NoiseTerm> terms;
+  for (int s = 0; s < kNoiseSources; ++s) {
+    Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(kStates, kStates);
+    Q.topLeftCorner<kNav, kNav>() = q[s].nav;
+    Q.bottomRightCorner<kBias, kBias>().diagonal() = q[s].bias;
+    terms.push_back(NoiseTerm{kNoiseNames[s], std::move(Q)});
+  }
+  return terms;
 }
 
 std::optional<ContinuousModel> Pinson15Ned::continuous_model(const NavSolution& reference) const {
@@ -325,39 +622,51 @@ DiscreteDynamics Pinson15Ned::generate_dynamics(const NavSolution& reference, do
   if (!(dt_s >= 0.0))
     throw std::invalid_argument(label() + ": generate_dynamics needs t_to >= t_from");
   const Matrix15d F = error_dynamics(reference);
-  const std::vector<NoiseTerm> noise = noise_terms(reference.C_b_n);
-
-  const Partition blocks = partition(F);
-  // The noise terms are block diagonal in the partition: white noise on the navigation errors,
-  // FOGM drive on the biases.
-  auto nav_part = [](const Eigen::MatrixXd& Q) { return Matrix9d(Q.topLeftCorner<kNav, kNav>()); };
-  auto bias_part = [](const Eigen::MatrixXd& Q) {
-    return Vector6d(Q.bottomRightCorner<kBias, kBias>().diagonal());
-  };
-  Matrix15d Phi, Qd;
-  bool ok = dt_s <= kMaxSeriesStep_s && phi_series(blocks, dt_s, Phi);
-  DiscreteDynamics out;
-  if (split_noise) {
-    Qd.setZero();
-    for (const NoiseTerm& term : noise) {
-      Matrix15d Qd_term;
-      ok = ok && qd_series(blocks, nav_part(term.Q), bias_part(term.Q), dt_s, Qd_term);
-      Qd += Qd_term;
-      out.Qd_terms.push_back(NoiseTerm{term.source, Qd_term});
+  Partition sparse;
+  if (dt_s <= kMaxSeriesStep_s && partition(F, sparse)) {
+    const std::array<NoiseBlock, kNoiseSources> q = noise_blocks(imu_, reference.C_b_n);
+    DiscreteDynamics out;
+    if (split_noise) {
+      PhiTerms terms;
+      SeriesDiscretizer<0> series(sparse, {}, dt_s, &terms);
+      if (series.run()) {
+        series.phi(out.Phi);
+        const std::array<NoiseFactor, kNoiseSources> factors = noise_factors(imu_, reference.C_b_n);
+        std::array<Vector6d, kNoiseSources> bias_variance;
+        std::array<Eigen::MatrixXd*, kNoiseSources> Qd;
+        out.Qd_terms.resize(kNoiseSources);
+        for (int s = 0; s < kNoiseSources; ++s) {
+          bias_variance[s].setZero();
+          if (factors[s].first >= kNav)
+            for (int c = 0; c < 3; ++c) {
+              const int b = factors[s].first - kNav + c;
+              const double two_d = 2.0 * sparse.d(b);
+              bias_variance[s](b) =
+                  factors[s].L(c, c) * factors[s].L(c, c) * std::expm1(two_d * dt_s) / two_d;
+            }
+          out.Qd_terms[s].source = kNoiseNames[s];
+          Qd[s] = &out.Qd_terms[s].Q;
+        }
+        split_qd(terms, factors, bias_variance, dt_s, Qd);
+        out.Qd = out.Qd_terms[0].Q;
+        for (int s = 1; s < kNoiseSources; ++s) out.Qd += out.Qd_terms[s].Q;
+        return out;
+      }
+    } else {
+      std::array<NoiseBlock, 1> total;
+      for (const NoiseBlock& b : q) {
+        total[0].nav += b.nav;
+        total[0].bias += b.bias;
+      }
+      SeriesDiscretizer<1> series(sparse, total, dt_s);
+      if (series.run()) {
+        series.phi(out.Phi);
+        series.qd(0, out.Qd);
+        return out;
+      }
     }
-  } else {
-    Matrix9d Q11 = Matrix9d::Zero();
-    Vector6d q22 = Vector6d::Zero();
-    for (const NoiseTerm& term : noise) {
-      Q11 += nav_part(term.Q);
-      q22 += bias_part(term.Q);
-    }
-    ok = ok && qd_series(blocks, Q11, q22, dt_s, Qd);
   }
-  if (!ok) return discretize(ContinuousModel{F, noise}, dt_s, split_noise);
-  out.Phi = Phi;
-  out.Qd = Qd;
-  return out;
+  return discretize(ContinuousModel{F, noise_terms(reference.C_b_n)}, dt_s, split_noise);
 }
 
 Eigen::VectorXd Pinson15Ned::error_state(const InertialState& indicated,

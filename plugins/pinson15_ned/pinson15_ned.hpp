@@ -47,8 +47,10 @@ class Pinson15Ned final : public StateBlock, public InertialErrorModel {
   Eigen::MatrixXd initial_covariance() const override;
   std::vector<NoiseTerm> initial_covariance_terms() const override;
   std::optional<ContinuousModel> continuous_model(const NavSolution& reference) const override;
-  // Taylor / Van Loan series in fixed-size 15x15 arithmetic (see pinson15_ned.cpp); falls back
-  // to the exact discretize() when the series does not converge (very long steps).
+  // Taylor / Van Loan series on the block structure of F (see pinson15_ned.cpp; with
+  // split_noise the per-source Qd come from the Φ series' own terms); falls back to the exact
+  // discretize() for steps over 10 s, a series that does not converge, or an F outside the
+  // structure.
   DiscreteDynamics generate_dynamics(const NavSolution& reference, double t_from_s, double t_to_s,
                                      bool split_noise) const override;
   const InertialErrorModel* inertial() const override { return this; }

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <ctime>
 #include <cstdio>
+#include <limits>
 
 namespace pntfuse::inertial {
 namespace {
@@ -88,8 +89,8 @@ TEST(Pinson15Discretize, SeriesMatchesFineRk4AtOneSecond) {
   const double e_phi = phi_error(d.Phi, r.Phi), e_qd = cov_error(d.Qd, r.Qd);
   std::printf("[discretize] Δt = 1 s vs RK4 (1e-3 s steps): Φ max scaled entry error %.3g, "
               "Qd %.3g\n", e_phi, e_qd);
-  EXPECT_LT(e_phi, 1e-12);
-  EXPECT_LT(e_qd, 1e-11);
+  EXPECT_LT(e_phi, 1e-13);
+  EXPECT_LT(e_qd, 1e-12);
   // One noise source on its own (the error budget's split; all sources are compared with the
   // exponential below): the gyro drive, whose position covariance grows as t⁷, is the hardest.
   // Its difference is RK4's own h⁴ truncation: measured 2.1e-11 at 1e-3 s steps, 1.3e-12 at
@@ -99,7 +100,7 @@ TEST(Pinson15Discretize, SeriesMatchesFineRk4AtOneSecond) {
   const Rk4Result rg = rk4(ContinuousModel{model.F, {model.noise[3]}}, 1.0, 1e-3);
   const double e_gyro = cov_error(d.Qd_terms[3].Q, rg.Qd);
   std::printf("[discretize]   Qd term gyro_bias_drive vs RK4: %.3g\n", e_gyro);
-  EXPECT_LT(e_gyro, 1e-10);
+  EXPECT_LT(e_gyro, 5e-11);
 }
 
 TEST(Pinson15Discretize, SeriesMatchesExactVanLoanExponential) {
@@ -116,11 +117,74 @@ TEST(Pinson15Discretize, SeriesMatchesExactVanLoanExponential) {
     EXPECT_LT(e_phi, 1e-13) << dt;
     EXPECT_LT(e_qd, 1e-13) << dt;
     ASSERT_EQ(d.Qd_terms.size(), exact.Qd_terms.size());
+    double worst_term = 0.0;
     for (std::size_t i = 0; i < d.Qd_terms.size() && dt > 0.0; ++i) {
       EXPECT_EQ(d.Qd_terms[i].source, exact.Qd_terms[i].source);
-      EXPECT_LT(normwise_error(d.Qd_terms[i].Q, exact.Qd_terms[i].Q), 1e-12) << d.Qd_terms[i].source;
+      const double e = normwise_error(d.Qd_terms[i].Q, exact.Qd_terms[i].Q);
+      worst_term = std::max(worst_term, e);
+      EXPECT_LT(e, 3e-13) << d.Qd_terms[i].source;  // the exponential's own error (1.2e-13 at 10 s)
+    }
+    if (dt > 0.0) std::printf("[discretize]   worst split Qd term: %.3g\n", worst_term);
+  }
+}
+
+// Φ and Qd by the same series in extended precision (long double, 80 terms, no stop): the error
+// of generate_dynamics itself, where RK4 and the double-precision exponential above are limited
+// by their own (1e-15 .. 1e-13). Entry-wise for Φ, per source relative to √(Q_ii Q_jj) for Qd,
+// at a dynamic and a near-polar slow reference, three IMU models (one with short bias τ), steps
+// up to the series' limit. Measured ≤ 1.1e-15 (Φ) and ≤ 9.3e-16 (Qd).
+TEST(Pinson15Discretize, SeriesMatchExtendedPrecisionToRounding) {
+  if (std::numeric_limits<long double>::digits <= std::numeric_limits<double>::digits)
+    GTEST_SKIP() << "long double is not wider than double on this platform";
+  using MatrixL = Eigen::Matrix<long double, 15, 15>;
+  auto series = [](const MatrixL& F, const MatrixL& Qc, long double dt, MatrixL& Phi, MatrixL& Qd) {
+    MatrixL T = MatrixL::Identity(), M = Qc * dt;
+    Phi = T;
+    Qd = M;
+    for (int k = 1; k <= 80; ++k) {
+      T = (F * T).eval() * (dt / k);
+      Phi += T;
+      const MatrixL FM = F * M;
+      M = (FM + FM.transpose()) * (dt / (k + 1));
+      Qd += M;
+    }
+  };
+  NavSolution slow = dynamic_reference();
+  slow.lat_rad = 1.3;
+  slow.v_ned = Eigen::Vector3d(0.5, 0.2, 0.0);
+  slow.f_ned = Eigen::Vector3d(0.0, 0.0, -9.8);
+  double worst_phi = 0.0, worst_qd = 0.0;
+  for (const char* imu : {"imu: hg1700\n", "imu: hg9900\n",
+                          "imu: {accel_random_walk_sigma: 1e-3, gyro_random_walk_sigma: 1e-5, "
+                          "accel_bias_sigma: 1e-3, accel_bias_tau: 60, gyro_bias_sigma: 1e-5, "
+                          "gyro_bias_tau: 30}\n"}) {
+    const auto block = test::make_pinson(imu);
+    for (const NavSolution& ref : {dynamic_reference(), slow}) {
+      const ContinuousModel model = *block->continuous_model(ref);
+      for (double dt : {0.1, 1.0, 5.0, 10.0}) {
+        const DiscreteDynamics d = block->generate_dynamics(ref, 0.0, dt, true);
+        const DiscreteDynamics total = block->generate_dynamics(ref, 0.0, dt, false);
+        MatrixL Phi, Qd, Qd_total = MatrixL::Zero();
+        for (std::size_t s = 0; s < model.noise.size(); ++s) {
+          series(model.F.cast<long double>(), model.noise[s].Q.cast<long double>(), dt, Phi, Qd);
+          Qd_total += Qd;
+          const double e = cov_error(d.Qd_terms[s].Q, Qd.cast<double>());
+          worst_qd = std::max(worst_qd, e);
+          EXPECT_LT(e, 1e-14) << imu << " dt " << dt << " " << d.Qd_terms[s].source;
+        }
+        const double e_phi = phi_error(d.Phi, Phi.cast<double>());
+        const double e_total = cov_error(total.Qd, Qd_total.cast<double>());
+        worst_phi = std::max(worst_phi, e_phi);
+        worst_qd = std::max(worst_qd, e_total);
+        EXPECT_LT(e_phi, 1e-14) << imu << " dt " << dt;
+        EXPECT_LT(e_total, 1e-14) << imu << " dt " << dt;
+        // The series, not the fallback, produced these (the exponential differs in the last bits).
+        EXPECT_NE(d.Phi, discretize(model, dt, false).Phi) << dt;
+      }
     }
   }
+  std::printf("[discretize] vs extended precision: Φ %.3g entry-wise, Qd %.3g of √(Q_ii Q_jj)\n",
+              worst_phi, worst_qd);
 }
 
 #ifdef NDEBUG
@@ -174,9 +238,13 @@ TEST(Pinson15Discretize, NoiseTermsSumToQdAndInitialTermsToP0) {
     EXPECT_EQ(d.Qd_terms[i].source, expected[i]);
     sum += d.Qd_terms[i].Q;
   }
-  EXPECT_LE((sum - d.Qd).cwiseAbs().maxCoeff(), 1e-12 * d.Qd.cwiseAbs().maxCoeff());
+  EXPECT_LE((sum - d.Qd).cwiseAbs().maxCoeff(), 1e-15 * d.Qd.cwiseAbs().maxCoeff());
+  // The total comes from its own (Van Loan) series, the split terms from the Φ terms: two
+  // evaluations that agree to rounding.
   const DiscreteDynamics unsplit = block->generate_dynamics(dynamic_reference(), 0.0, 1.0, false);
-  EXPECT_LT(cov_error(unsplit.Qd, d.Qd), 1e-12);
+  std::printf("[discretize] Σ split terms vs unsplit Qd: %.3g of √(Q_ii Q_jj)\n", cov_error(unsplit.Qd, d.Qd));
+  EXPECT_LT(cov_error(unsplit.Qd, d.Qd), 1e-14);
+  EXPECT_EQ(unsplit.Phi, d.Phi);
 
   const std::vector<std::string> initial{"initial_position", "initial_velocity", "initial_tilt",
                                          "initial_accel_bias", "initial_gyro_bias"};
