@@ -75,34 +75,12 @@ void print_error(const std::string& message) {
   std::fprintf(stderr, "error: %s\n", one_line(message).c_str());
 }
 
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1] ? 1 : 0)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
 // The command closest to `name` by edit distance (as for scenario keys), if close enough.
 std::string closest_command(const std::string& name) {
   if (name.size() > 64) return "";
-  std::string best_name;
-  std::size_t best = std::max<std::size_t>(2, name.size() / 3) + 1;
-  for (const Command& c : commands()) {
-    const std::size_t d = edit_distance(name, c.name);
-    if (d < best) {
-      best = d;
-      best_name = c.name;
-    }
-  }
-  return best_name;
+  std::vector<std::string> names;
+  for (const Command& c : commands()) names.push_back(c.name);
+  return pntfuse::closest_word(name, names);
 }
 
 int dispatch(const std::vector<std::string>& args) {

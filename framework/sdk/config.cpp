@@ -263,4 +263,27 @@ ConfigNode load_config_file(const std::filesystem::path& file) {
   return parse_config(text.str(), file.string());
 }
 
+std::string closest_word(const std::string& word, const std::vector<std::string>& candidates) {
+  std::string best_word;
+  std::size_t best = std::max<std::size_t>(2, word.size() / 3) + 1;
+  for (const std::string& c : candidates) {
+    std::vector<std::size_t> row(c.size() + 1);
+    for (std::size_t j = 0; j <= c.size(); ++j) row[j] = j;
+    for (std::size_t i = 1; i <= word.size(); ++i) {
+      std::size_t diag = row[0];
+      row[0] = i;
+      for (std::size_t j = 1; j <= c.size(); ++j) {
+        const std::size_t up = row[j];
+        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (word[i - 1] != c[j - 1] ? 1 : 0)});
+        diag = up;
+      }
+    }
+    if (row[c.size()] < best && c != word) {
+      best = row[c.size()];
+      best_word = c;
+    }
+  }
+  return best_word;
+}
+
 }  // namespace pntfuse

@@ -87,6 +87,10 @@ class PNTFUSE_SDK_API ConfigNode {
 
 // Parses YAML text (`file_name` is used in locations and to resolve relative paths), e.g. a
 // plugin's node in a unit test. Syntax errors throw ConfigError with the parser's line and column.
+// The candidate closest to `word` by edit distance when it is close enough to be a likely typo
+// (at most max(2, |word|/3) edits), else "" — what every "did you mean" of pntfuse uses.
+PNTFUSE_SDK_API std::string closest_word(const std::string& word, const std::vector<std::string>& candidates);
+
 PNTFUSE_SDK_API ConfigNode parse_config(const std::string& yaml_text,
                                         const std::string& file_name = "<string>");
 

@@ -116,21 +116,6 @@ std::vector<std::string> plugin_names_in(const fs::path& dir) {
   return names;
 }
 
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1] ? 1 : 0)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
 // "what()" of a ConfigError without its "where: key: " prefix.
 std::string bare_message(const ConfigError& e) {
   std::string prefix = e.where() + ": ";
@@ -222,8 +207,7 @@ std::shared_ptr<const PluginLibrary> PluginLoader::open(const std::string& name,
     return library;
   }
   std::string message = "plugin '" + name + "' not found; searched:";
-  std::string closest;
-  std::size_t best = std::max<std::size_t>(2, name.size() / 3) + 1;
+  std::vector<std::string> candidates;
   for (std::size_t i = 0; i < dirs_.size(); ++i) {
     std::error_code ec;
     const std::vector<std::string> names = plugin_names_in(dirs_[i]);
@@ -236,14 +220,12 @@ std::shared_ptr<const PluginLibrary> PluginLoader::open(const std::string& name,
     if (names.empty()) message += "no plugins";
     for (std::size_t j = 0; j < names.size(); ++j) {
       message += (j ? ", " : "") + names[j];
-      if (const std::size_t d = edit_distance(name, names[j]); d < best) {
-        best = d;
-        closest = names[j];
-      }
+      candidates.push_back(names[j]);
     }
     message += ")";
   }
-  if (!closest.empty()) message += "; did you mean '" + closest + "'?";
+  if (const std::string closest = closest_word(name, candidates); !closest.empty())
+    message += "; did you mean '" + closest + "'?";
   throw PluginError(message);
 }
 

@@ -263,7 +263,7 @@ void require_top_level(const ConfigNode& root, const std::string& key, const std
   const YAML::Node& yaml = ConfigNodeAccess::impl(root).node;
   for (auto it = yaml.begin(); it != yaml.end(); ++it) {
     const std::string candidate = it->first.Scalar();
-    if (candidate != key && detail::closest_word(candidate, {key}) == key)
+    if (candidate != key && closest_word(candidate, {key}) == key)
       throw ConfigError(detail::mark_text(ConfigNodeAccess::impl(root).file, it->first.Mark()), candidate,
                         "unknown key (did you mean '" + key + "'?); '" + key + "' is required");
   }

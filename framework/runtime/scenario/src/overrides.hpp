@@ -17,7 +17,6 @@ void reject_duplicate_keys(const YAML::Node& node, const std::string& file,
                            const std::string& path = "");
 
 // The closest of `candidates` to `word` within a small edit distance, or "".
-std::string closest_word(const std::string& word, const std::vector<std::string>& candidates);
 
 // `text` itself when at most `max_chars` long, else its first `max_chars` bytes (cut at a UTF-8
 // boundary) and "... (N characters)": what an error message echoes of a bad value.

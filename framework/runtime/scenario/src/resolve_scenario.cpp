@@ -94,7 +94,7 @@ void collect_unknown(const YAML::Node& node, const std::string& path, const std:
       } else {
         // A key without a place in the file was added by --set.
         out.push_back({child, it->first.Mark().is_null() ? "--set" : detail::mark_text(file, it->first.Mark()),
-                       detail::closest_word(key, known)});
+                       closest_word(key, known)});
       }
     }
   } else if (node.IsSequence()) {
