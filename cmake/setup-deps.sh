@@ -4,6 +4,8 @@
 set -euo pipefail
 packages=(cmake g++ make libeigen3-dev libyaml-cpp-dev libboost-dev libspdlog-dev libgtest-dev
           libbenchmark-dev gnuplot-nox)
+# Fuzzing (docs/fuzzing.md) only when asked: PNTFUSE_FUZZ=1.
+if [ "${PNTFUSE_FUZZ:-0}" = 1 ]; then packages+=(clang libclang-rt-dev); fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
