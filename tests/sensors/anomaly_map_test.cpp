@@ -226,8 +226,7 @@ TEST(AnomalyMap, NodataAndOffMapGiveNullopt) {
 }
 
 TEST(AnomalyMap, MagNavReferenceMap) {
-  const std::filesystem::path dir = std::filesystem::path(PNTFUSE_REFERENCE_DATA_DIR) / "magnavjl-test";
-  if (!std::filesystem::exists(dir / "anomaly.asc")) GTEST_SKIP() << "reference data absent: " << dir;
+  const std::filesystem::path dir = PNTFUSE_MAGNAVJL_DATA;
   const Grid g = read_esri_ascii(dir / "anomaly.asc");
   EXPECT_EQ(g.ncols, 100);
   EXPECT_EQ(g.nrows, 100);

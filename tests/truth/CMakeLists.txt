@@ -1,6 +1,9 @@
 set(PNTFUSE_TRUTH_TEST_DEFINITIONS
   PNTFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  PNTFUSE_REFERENCE_DATA="${PROJECT_SOURCE_DIR}/../shared/reference-data")
+  # Public-domain MagNav.jl flight, committed (tests/data/magnavjl-test/README.md); the
+  # LGPL NaveGo drive is not, it is used from beside the checkout when present.
+  PNTFUSE_MAGNAVJL_DATA="${PROJECT_SOURCE_DIR}/tests/data/magnavjl-test"
+  PNTFUSE_NAVEGO_DATA="${PROJECT_SOURCE_DIR}/../shared/reference-data/navego-turin")
 
 add_executable(truth_tests
   trajectory_test.cpp
