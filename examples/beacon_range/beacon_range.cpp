@@ -40,9 +40,9 @@ double predict_range_m(const RangeGeometry& g, const pntfuse::NavSolution& ref,
     const double sL = std::sin(p.lat_rad), cL = std::cos(p.lat_rad);
     const double sl = std::sin(p.lon_rad), cl = std::cos(p.lon_rad);
     const Eigen::Vector3d north(-sL * cl, -sL * sl, cL), east(-sl, cl, 0.0), down(-cL * cl, -cL * sl, -sL);
-    Eigen::MatrixXd J(1, 3);
-    J << -u.dot(north) * (meridian_radius_m(p.lat_rad) + p.alt_m) / RN_h,
-        -u.dot(east) * (transverse_radius_m(p.lat_rad) + p.alt_m) * cL / RE_h_cos, -u.dot(down);
+    const Eigen::RowVector3d J(-u.dot(north) * (meridian_radius_m(p.lat_rad) + p.alt_m) / RN_h,
+                               -u.dot(east) * (transverse_radius_m(p.lat_rad) + p.alt_m) * cL / RE_h_cos,
+                               -u.dot(down));
     H->setZero(1, x.size());
     pntfuse::scatter_columns(*H, 0, g.pos, J);
     if (g.bias >= 0) (*H)(0, g.bias) = 1.0;
@@ -76,29 +76,27 @@ void BeaconRange::configure(const pntfuse::ConfigNode& config) {
 
 std::vector<std::string> BeaconRange::block_labels() const { return labels_; }
 
-std::optional<pntfuse::MeasurementModel> BeaconRange::generate_model(
-    const pntfuse::Measurement& measurement, const pntfuse::NavSolution& reference,
-    const Eigen::VectorXd& x_touched) const {
-  pntfuse::MeasurementModel model;
+bool BeaconRange::generate_model(const pntfuse::Measurement& measurement, const pntfuse::NavSolution& reference,
+                                 const Eigen::VectorXd& x_touched, pntfuse::MeasurementModel& model) const {
   const double range = predict_range_m(geometry_, reference, x_touched, &model.H);
   // Over the beacon the line of sight, hence H, is undefined: skip the measurement.
-  if (!(range - (geometry_.bias >= 0 ? x_touched(geometry_.bias) : 0.0) > 1e-3)) return std::nullopt;
+  if (!(range - (geometry_.bias >= 0 ? x_touched(geometry_.bias) : 0.0) > 1e-3)) return false;
   model.R = sigma_m_.array().square().matrix().asDiagonal();
-  return pntfuse::with_measurement(std::move(model), measurement, x_touched,
-                                   [geometry = geometry_, reference](const Eigen::VectorXd& x) {
-                                     return Eigen::VectorXd::Constant(
-                                         1, predict_range_m(geometry, reference, x, nullptr));
-                                   });
+  pntfuse::set_measurement(*this, measurement, reference, x_touched, model);
+  return true;
 }
 
-std::optional<pntfuse::Measurement> BeaconRange::simulate(const pntfuse::NavSolution& truth,
-                                                          const Eigen::VectorXd& true_touched,
-                                                          pntfuse::Rng& rng) const {
-  pntfuse::Measurement measurement;
-  measurement.t_s = truth.t_s;
-  measurement.z = Eigen::VectorXd::Constant(1, predict_range_m(geometry_, truth, true_touched, nullptr)) +
-                  pntfuse::gaussian_noise(sigma_m_, rng);
-  return measurement;
+void BeaconRange::measurement_function(const pntfuse::NavSolution& reference, const Eigen::VectorXd&,
+                                       const Eigen::VectorXd& x, Eigen::VectorXd& h) const {
+  h.setConstant(1, predict_range_m(geometry_, reference, x, nullptr));
+}
+
+bool BeaconRange::simulate(const pntfuse::NavSolution& truth, const Eigen::VectorXd& true_touched, pntfuse::Rng& rng,
+                           pntfuse::Measurement& out) const {
+  out.t_s = truth.t_s;
+  out.z.setConstant(1, predict_range_m(geometry_, truth, true_touched, nullptr));
+  pntfuse::add_gaussian_noise(sigma_m_, rng, out.z);
+  return true;
 }
 
 }  // namespace beacon

@@ -7,7 +7,7 @@
 
 namespace beacon {
 
-// Everything the range prediction needs, copied into h_of_x so models outlive the call.
+// Where the beacon is and which touched states the range depends on.
 struct RangeGeometry {
   Eigen::Vector3d beacon_ecef_m = Eigen::Vector3d::Zero();
   pntfuse::Index3 pos{0, 1, 2};  // indices of the INS position errors in x_touched
@@ -23,12 +23,13 @@ class BeaconRange final : public pntfuse::MeasurementProcessor {
  public:
   void configure(const pntfuse::ConfigNode& config) override;
   std::vector<std::string> block_labels() const override;
-  std::optional<pntfuse::MeasurementModel> generate_model(
-      const pntfuse::Measurement& measurement, const pntfuse::NavSolution& reference,
-      const Eigen::VectorXd& x_touched) const override;
-  std::optional<pntfuse::Measurement> simulate(const pntfuse::NavSolution& truth,
-                                               const Eigen::VectorXd& true_touched,
-                                               pntfuse::Rng& rng) const override;
+  bool generate_model(const pntfuse::Measurement& measurement, const pntfuse::NavSolution& reference,
+                      const Eigen::VectorXd& x_touched, pntfuse::MeasurementModel& model) const override;
+  bool has_measurement_function() const override { return true; }
+  void measurement_function(const pntfuse::NavSolution& reference, const Eigen::VectorXd& x_hat,
+                            const Eigen::VectorXd& x, Eigen::VectorXd& h) const override;
+  bool simulate(const pntfuse::NavSolution& truth, const Eigen::VectorXd& true_touched, pntfuse::Rng& rng,
+                pntfuse::Measurement& out) const override;
 
  private:
   RangeGeometry geometry_;

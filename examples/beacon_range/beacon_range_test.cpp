@@ -1,4 +1,5 @@
 // The beacon_range plugin against the pntfuse conformance kit and against closed forms.
+#include <pntfuse/value_calls.hpp>
 #include "beacon_range.hpp"
 
 #include <pntfuse/earth.hpp>
@@ -69,7 +70,7 @@ TEST(BeaconRange, MatchesClosedFormRanges) {
   // Beacon and vehicle on the equator at zero height, 0.1° apart: the chord 2 a sin(Δλ/2).
   const auto equator = kit::make_configured<beacon::BeaconRange>(
       "beacon_lat_deg: 0\nbeacon_lon_deg: 0\nbeacon_alt_m: 0\nsigma: 1", "b", scenario_blocks());
-  const auto model = equator->generate_model({0.0, Eigen::VectorXd::Zero(1)}, at(0.0, 0.1, 0.0),
+  const auto model = model_of(*equator, {0.0, Eigen::VectorXd::Zero(1)}, at(0.0, 0.1, 0.0),
                                              Eigen::VectorXd::Zero(15));
   ASSERT_TRUE(model);
   const double chord = 2.0 * pntfuse::earth::kSemiMajorAxis_m * std::sin(0.05 * kDeg);
@@ -84,7 +85,7 @@ TEST(BeaconRange, MatchesClosedFormRanges) {
   // true vehicle is δp_d higher, so the range grows: ∂h/∂δp_d = +1.
   const auto above = kit::make_configured<beacon::BeaconRange>(
       "beacon_lat_deg: 52\nbeacon_lon_deg: 4\nbeacon_alt_m: 10\nsigma: 1", "b", scenario_blocks());
-  const auto vertical = above->generate_model({0.0, Eigen::VectorXd::Zero(1)}, at(52.0, 4.0, 1010.0),
+  const auto vertical = model_of(*above, {0.0, Eigen::VectorXd::Zero(1)}, at(52.0, 4.0, 1010.0),
                                               Eigen::VectorXd::Zero(15));
   ASSERT_TRUE(vertical);
   EXPECT_NEAR(vertical->h(0), 1000.0, 1e-6);
@@ -104,9 +105,9 @@ TEST(BeaconRange, EstimateCorrectsADisplacedReference) {
   Eigen::VectorXd error = Eigen::VectorXd::Zero(16);
   error.head(2) << 10.0, -4.0;
   const pntfuse::Measurement z{0.0, Eigen::VectorXd::Zero(1)};
-  const auto at_truth = processor->generate_model(z, truth, Eigen::VectorXd::Zero(16));
-  const auto corrected = processor->generate_model(z, indicated, error);
-  const auto uncorrected = processor->generate_model(z, indicated, Eigen::VectorXd::Zero(16));
+  const auto at_truth = model_of(*processor, z, truth, Eigen::VectorXd::Zero(16));
+  const auto corrected = model_of(*processor, z, indicated, error);
+  const auto uncorrected = model_of(*processor, z, indicated, Eigen::VectorXd::Zero(16));
   ASSERT_TRUE(at_truth && corrected && uncorrected);
   EXPECT_NEAR(corrected->h(0), at_truth->h(0), 1e-5);
   EXPECT_GT(std::abs(uncorrected->h(0) - at_truth->h(0)), 5.0);

@@ -5,7 +5,7 @@
 namespace pntfuse {
 
 // Van Loan (1978): exp([[-F, Qc], [0, Fᵀ]] Δt) = [[·, Φ⁻¹ Qd], [0, Φᵀ]].
-DiscreteDynamics discretize(const ContinuousModel& model, double dt_s, bool split_noise) {
+void discretize(const ContinuousModel& model, double dt_s, bool split_noise, DiscreteDynamics& out) {
   const Eigen::Index n = model.F.rows();
   Eigen::MatrixXd Qc = Eigen::MatrixXd::Zero(n, n);
   for (const NoiseTerm& term : model.noise) Qc += term.Q;
@@ -22,13 +22,14 @@ DiscreteDynamics discretize(const ContinuousModel& model, double dt_s, bool spli
     return Eigen::MatrixXd(0.5 * (Qd + Qd.transpose()));
   };
 
-  DiscreteDynamics out;
   out.Qd = van_loan(Qc, &out.Phi);
   if (split_noise) {
-    for (const NoiseTerm& term : model.noise)
-      out.Qd_terms.push_back(NoiseTerm{term.source, van_loan(term.Q, nullptr)});
+    out.Qd_terms.resize(model.noise.size());
+    for (std::size_t i = 0; i < model.noise.size(); ++i) {
+      out.Qd_terms[i].source = model.noise[i].source;
+      out.Qd_terms[i].Q = van_loan(model.noise[i].Q, nullptr);
+    }
   }
-  return out;
 }
 
 }  // namespace pntfuse

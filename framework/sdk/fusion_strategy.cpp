@@ -26,9 +26,11 @@ double min_eigenvalue(const Eigen::MatrixXd& M) {
   return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M, Eigen::EigenvaluesOnly).eigenvalues()(0);
 }
 
-void require_finite(const Eigen::MatrixXd& M, const std::string& what, const char* kept) {
+// `what` and `what_suffix` name M (the message is built only on failure: this runs every update).
+template <class Derived>
+void require_finite(const Eigen::MatrixBase<Derived>& M, const char* what, const char* what_suffix, const char* kept) {
   if (!M.allFinite())
-    throw std::runtime_error("numerical breakdown: " + what +
+    throw std::runtime_error(std::string("numerical breakdown: ") + what + what_suffix +
                              " has non-finite entries (NaN or Inf); the " + kept + " was left unchanged");
 }
 
@@ -56,9 +58,18 @@ void check_model(const MeasurementModel& joint, Eigen::Index n) {
                                 " entries, expected " + std::to_string(m));
 }
 
-// Throws unless R is finite and positive semi-definite (with its smallest eigenvalue).
+bool is_diagonal(const Eigen::MatrixXd& M) {
+  for (Eigen::Index c = 0; c < M.cols(); ++c)
+    for (Eigen::Index r = 0; r < M.rows(); ++r)
+      if (r != c && M(r, c) != 0.0) return false;
+  return true;
+}
+
+// Throws unless R is finite and positive semi-definite (with its smallest eigenvalue). A diagonal
+// R (every built-in sensor's) is decided from its diagonal, without a factorization.
 void require_noise_covariance(const Eigen::MatrixXd& R) {
-  require_finite(R, "measurement noise covariance R", "state");
+  require_finite(R, "measurement noise covariance R", "", "state");
+  if (is_diagonal(R) && (R.diagonal().array() >= 0.0).all()) return;
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(R);
   if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) {
     std::ostringstream msg;
@@ -99,6 +110,7 @@ void FusionStrategy::add_block(const std::string& label, const Eigen::VectorXd& 
   P.bottomRightCorner(m, m) = P0;
   x_ = std::move(x);
   P_ = std::move(P);
+  P_max_abs_ = max_abs(P_);
   labels_.push_back(label);
   sizes_.push_back(static_cast<int>(m));
 }
@@ -118,6 +130,7 @@ void FusionStrategy::remove_block(const std::string& label) {
   }
   x_ = std::move(x);
   P_ = std::move(P);
+  P_max_abs_ = max_abs(P_);
   const auto it = std::find(labels_.begin(), labels_.end(), label);
   sizes_.erase(sizes_.begin() + (it - labels_.begin()));
   labels_.erase(it);
@@ -150,6 +163,7 @@ void FusionStrategy::set_covariance(const Eigen::MatrixXd& P) {
   if (!P.allFinite() || !is_symmetric(P))
     throw std::invalid_argument("set_covariance: expected a finite symmetric matrix");
   P_ = P;
+  P_max_abs_ = max_abs(P_);
 }
 
 void FusionStrategy::propagate(const DiscreteDynamics& joint) {
@@ -158,34 +172,49 @@ void FusionStrategy::propagate(const DiscreteDynamics& joint) {
   commit(true, "propagated");
 }
 
-UpdateResult FusionStrategy::update(const MeasurementModel& joint) {
+void FusionStrategy::update(const MeasurementModel& joint, UpdateResult& out) {
   const Eigen::Index n = x_.size();
   check_model(joint, n);
   require_noise_covariance(joint.R);
-  UpdateResult out = do_update(joint, x_, P_, x_out_, P_out_);
+  if (joint.z.size() == 0) out.innovation.resize(0);
+  do_update(joint, x_, P_, x_out_, P_out_, out);
   const Eigen::Index m = joint.H.rows();
-  require_shape(out.K, n, m, "a gain K");
-  require_shape(out.S, m, m, "an innovation covariance S");
-  require_shape(out.innovation, joint.z.size() ? m : 0, 1, "an innovation");
+  if (out.K.rows() != n || out.K.cols() != m) require_shape(out.K, n, m, "a gain K");
+  if (out.S.rows() != m || out.S.cols() != m) require_shape(out.S, m, m, "an innovation covariance S");
+  const Eigen::Index innovations = joint.z.size() ? m : 0;
+  if (out.innovation.size() != innovations) require_shape(out.innovation, innovations, 1, "an innovation");
   commit(joint.z.size() != 0, "updated");
-  return out;
 }
 
+// One pass over P_out: finite, symmetric up to the rounding of the strategy's products (which
+// scales with the covariance they started from, P_max_abs_), then symmetrized in place.
 void FusionStrategy::commit(bool with_estimate, const char* what) {
   const Eigen::Index n = x_.size();
-  const std::string which(what);
   if (with_estimate) {
-    require_shape(x_out_, n, 1, "a " + which + " estimate");
-    require_finite(x_out_, which + " estimate", "estimate");
+    if (x_out_.size() != n) require_shape(x_out_, n, 1, std::string("a ") + what + " estimate");
+    require_finite(x_out_, what, " estimate", "estimate");
   }
-  require_shape(P_out_, n, n, "a " + which + " covariance");
-  require_finite(P_out_, which + " covariance", "covariance");
-  // The rounding of the strategy's products scales with the covariance it started from.
-  if (!is_symmetric(P_out_, 1e-9, max_abs(P_)))
-    throw std::logic_error("the strategy returned a " + which + " covariance that is not symmetric");
-  symmetrize(P_out_);
+  if (P_out_.rows() != n || P_out_.cols() != n) require_shape(P_out_, n, n, std::string("a ") + what + " covariance");
+  double max_abs_entry = 0.0, max_asymmetry = 0.0;
+  bool finite = true;
+  for (Eigen::Index c = 0; c < n; ++c) {
+    const double d = P_out_(c, c);
+    finite = finite && std::isfinite(d);
+    max_abs_entry = std::max(max_abs_entry, std::abs(d));
+    for (Eigen::Index r = c + 1; r < n; ++r) {
+      const double a = P_out_(r, c), b = P_out_(c, r);
+      finite = finite && std::isfinite(a) && std::isfinite(b);
+      max_abs_entry = std::max({max_abs_entry, std::abs(a), std::abs(b)});
+      max_asymmetry = std::max(max_asymmetry, std::abs(a - b));
+      P_out_(r, c) = P_out_(c, r) = 0.5 * (a + b);
+    }
+  }
+  if (!finite) require_finite(P_out_, what, " covariance", "covariance");
+  if (max_asymmetry > 1e-9 * std::max(P_max_abs_, max_abs_entry))
+    throw std::logic_error(std::string("the strategy returned a ") + what + " covariance that is not symmetric");
   if (with_estimate) x_.swap(x_out_);
   P_.swap(P_out_);
+  P_max_abs_ = max_abs_entry;
 }
 
 std::unique_ptr<FusionStrategy> FusionStrategy::clone() const {
@@ -222,9 +251,9 @@ bool is_symmetric(const Eigen::MatrixXd& M, double rel_tol, double scale) {
   return true;
 }
 
-Eigen::LLT<Eigen::MatrixXd> factor_innovation(const Eigen::MatrixXd& S) {
-  require_finite(S, "innovation covariance S", "state");
-  Eigen::LLT<Eigen::MatrixXd> llt(S);
+void factor_innovation(const Eigen::MatrixXd& S, Eigen::LLT<Eigen::MatrixXd>& llt) {
+  require_finite(S, "innovation covariance S", "", "state");
+  llt.compute(S);
   if (llt.info() != Eigen::Success) {
     std::ostringstream msg;
     msg << "numerical breakdown: innovation covariance S = H P Hᵀ + R is not positive definite "
@@ -232,7 +261,14 @@ Eigen::LLT<Eigen::MatrixXd> factor_innovation(const Eigen::MatrixXd& S) {
         << min_eigenvalue(S) << "); check R and the state covariance";
     throw std::runtime_error(msg.str());
   }
-  return llt;
+}
+
+// S symmetric: Kᵀ = S⁻¹ P_xzᵀ.
+void solve_gain(const Eigen::LLT<Eigen::MatrixXd>& llt, const Eigen::MatrixXd& P_xz, Eigen::MatrixXd& Kt,
+                Eigen::MatrixXd& K) {
+  Kt = P_xz.transpose();
+  llt.solveInPlace(Kt);
+  K = Kt.transpose();
 }
 
 void apply_gain(const MeasurementModel& joint, const Eigen::VectorXd& predicted, UpdateResult& out,

@@ -17,6 +17,7 @@ const char* to_string(PluginKind kind) {
 Plugin::~Plugin() = default;
 void Plugin::attach(PluginContext context) { context_ = std::move(context); }
 
+VectorFunction::~VectorFunction() = default;
 InertialErrorModel::~InertialErrorModel() = default;
 StateBlock::~StateBlock() = default;
 MeasurementProcessor::~MeasurementProcessor() = default;
@@ -43,13 +44,25 @@ std::optional<ContinuousModel> StateBlock::continuous_model(const NavSolution&) 
   return std::nullopt;
 }
 
-DiscreteDynamics StateBlock::generate_dynamics(const NavSolution& reference, double t_from_s,
-                                               double t_to_s, bool split_noise) const {
+void StateBlock::generate_dynamics(const NavSolution& reference, double t_from_s, double t_to_s,
+                                   bool split_noise, DiscreteDynamics& out) const {
   const std::optional<ContinuousModel> model = continuous_model(reference);
   if (!model)
     throw std::logic_error("state block '" + label() +
                            "' has no continuous model and does not override generate_dynamics");
-  return discretize(*model, t_to_s - t_from_s, split_noise);
+  discretize(*model, t_to_s - t_from_s, split_noise, out);
+}
+
+void StateBlock::propagate_state(const NavSolution&, double, double, const Eigen::VectorXd&,
+                                 Eigen::VectorXd&) const {
+  throw std::logic_error("state block '" + label() +
+                         "' does not implement propagate_state (has_nonlinear_dynamics() is false)");
+}
+
+void MeasurementProcessor::measurement_function(const NavSolution&, const Eigen::VectorXd&,
+                                                const Eigen::VectorXd&, Eigen::VectorXd&) const {
+  throw std::logic_error("measurement processor '" + label() +
+                         "' does not implement measurement_function (has_measurement_function() is false)");
 }
 
 }  // namespace pntfuse

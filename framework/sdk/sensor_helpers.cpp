@@ -91,31 +91,24 @@ Eigen::Vector3d gather(const Eigen::VectorXd& x, const Index3& index) {
   return out;
 }
 
-void scatter_columns(Eigen::MatrixXd& H, int row0, const Index3& index, const Eigen::MatrixXd& J) {
-  for (int i = 0; i < 3; ++i)
-    if (index[i] >= 0) H.block(row0, index[i], J.rows(), 1) += J.col(i);
-}
-
 Eigen::Vector3d optional_vector3(const ConfigNode& config, const std::string& key) {
   return config.has(key) ? Eigen::Vector3d(config.vector(key, 3)) : Eigen::Vector3d::Zero();
 }
 
-Eigen::VectorXd gaussian_noise(const Eigen::VectorXd& sigma, Rng& rng) {
+void add_gaussian_noise(const Eigen::Ref<const Eigen::VectorXd>& sigma, Rng& rng, Eigen::Ref<Eigen::VectorXd> z) {
   std::normal_distribution<double> normal(0.0, 1.0);
-  Eigen::VectorXd out(sigma.size());
-  for (Eigen::Index i = 0; i < sigma.size(); ++i) out[i] = sigma[i] * normal(rng);
-  return out;
+  for (Eigen::Index i = 0; i < sigma.size(); ++i) z[i] += sigma[i] * normal(rng);
 }
 
-MeasurementModel with_measurement(MeasurementModel model, const Measurement& measurement,
-                                  const Eigen::VectorXd& x_touched,
-                                  std::function<Eigen::VectorXd(const Eigen::VectorXd&)> h_of_x) {
-  if (measurement.z.size() > 0) {
-    model.z = measurement.z;
-    model.h = h_of_x(x_touched);
+void set_measurement(const MeasurementProcessor& processor, const Measurement& measurement,
+                     const NavSolution& reference, const Eigen::VectorXd& x_touched, MeasurementModel& model) {
+  if (measurement.z.size() == 0) {
+    model.z.resize(0);
+    model.h.resize(0);
+    return;
   }
-  model.h_of_x = std::move(h_of_x);
-  return model;
+  model.z = measurement.z;
+  processor.measurement_function(reference, x_touched, x_touched, model.h);
 }
 
 }  // namespace pntfuse

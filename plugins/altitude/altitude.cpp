@@ -7,28 +7,26 @@ void AltitudeProcessor::configure(const ConfigNode& config) {
   ins_ = resolve_ins_block(config, context(), kPosition);
 }
 
-std::optional<MeasurementModel> AltitudeProcessor::generate_model(
-    const Measurement& measurement, const NavSolution& reference,
-    const Eigen::VectorXd& x_touched) const {
-  const int pos_d = ins_.pos[2];
-  const double alt_ref_m = reference.alt_m;
-  auto h_of_x = [pos_d, alt_ref_m](const Eigen::VectorXd& x) -> Eigen::VectorXd {
-    return Eigen::VectorXd::Constant(1, alt_ref_m + x[pos_d]);
-  };
-  MeasurementModel model;
-  model.H = Eigen::MatrixXd::Zero(1, ins_.size);
-  model.H(0, pos_d) = 1.0;
-  model.R = Eigen::MatrixXd::Constant(1, 1, sigma_m_[0] * sigma_m_[0]);
-  return with_measurement(std::move(model), measurement, x_touched, std::move(h_of_x));
+bool AltitudeProcessor::generate_model(const Measurement& measurement, const NavSolution& reference,
+                                       const Eigen::VectorXd& x_touched, MeasurementModel& model) const {
+  model.H.setZero(1, ins_.size);
+  model.H(0, ins_.pos[2]) = 1.0;
+  model.R.setConstant(1, 1, sigma_m_[0] * sigma_m_[0]);
+  set_measurement(*this, measurement, reference, x_touched, model);
+  return true;
 }
 
-std::optional<Measurement> AltitudeProcessor::simulate(const NavSolution& truth,
-                                                       const Eigen::VectorXd& /*true_touched*/,
-                                                       Rng& rng) const {
-  Measurement m;
-  m.t_s = truth.t_s;
-  m.z = Eigen::VectorXd::Constant(1, truth.alt_m) + gaussian_noise(sigma_m_, rng);
-  return m;
+void AltitudeProcessor::measurement_function(const NavSolution& reference, const Eigen::VectorXd&,
+                                             const Eigen::VectorXd& x, Eigen::VectorXd& h) const {
+  h.setConstant(1, reference.alt_m + x[ins_.pos[2]]);
+}
+
+bool AltitudeProcessor::simulate(const NavSolution& truth, const Eigen::VectorXd& /*true_touched*/, Rng& rng,
+                                 Measurement& out) const {
+  out.t_s = truth.t_s;
+  out.z.setConstant(1, truth.alt_m);
+  add_gaussian_noise(sigma_m_, rng, out.z);
+  return true;
 }
 
 }  // namespace pntfuse::sensors

@@ -28,44 +28,41 @@ void BodyVelocityProcessor::configure(const ConfigNode& config) {
   ins_ = resolve_ins_block(config, context(), kVelocity | kTilt);
 }
 
-
-std::optional<MeasurementModel> BodyVelocityProcessor::generate_model(
-    const Measurement& measurement, const NavSolution& reference,
-    const Eigen::VectorXd& x_touched) const {
-  const InsStates ins = ins_;
-  const NavSolution ref = reference;
-  const Eigen::Matrix3d C_s_b = C_s_b_;
-  const Eigen::Vector3d l_b = lever_arm_b_m_;
-  auto h_of_x = [ins, ref, C_s_b, l_b](const Eigen::VectorXd& x) -> Eigen::VectorXd {
-    return predict(C_s_b, l_b, exp_so3(gather(x, ins.tilt)) * ref.C_b_n, ref.v_ned - gather(x, ins.vel),
-                   ref.omega_ib_b + gather(x, ins.gyro_bias), ref.lat_rad);
-  };
-  const Eigen::Vector3d psi = gather(x_touched, ins.tilt);
-  const Eigen::Vector3d v_ned = ref.v_ned - gather(x_touched, ins.vel);
+bool BodyVelocityProcessor::generate_model(const Measurement& measurement, const NavSolution& reference,
+                                           const Eigen::VectorXd& x_touched, MeasurementModel& model) const {
+  const Eigen::Vector3d psi = gather(x_touched, ins_.tilt);
+  const Eigen::Vector3d v_ned = reference.v_ned - gather(x_touched, ins_.vel);
   const Eigen::Matrix3d C_b_s = C_s_b_.transpose();
-  const Eigen::Matrix3d C_n_b_ref = ref.C_b_n.transpose();
+  const Eigen::Matrix3d C_n_b_ref = reference.C_b_n.transpose();
   const Eigen::Matrix3d L = skew(lever_arm_b_m_);
-  const Eigen::Vector3d omega_ie_n = earth::omega_ie_n(ref.lat_rad);
+  const Eigen::Vector3d omega_ie_n = earth::omega_ie_n(reference.lat_rad);
 
-  MeasurementModel model;
-  model.H = Eigen::MatrixXd::Zero(3, ins.size);
+  model.H.setZero(3, ins_.size);
   // C_n^b(ψ) a = Ĉ_n^b exp(ψ)ᵀ a; the Earth-rate part enters u as l × (C_n^b ω_ie).
-  scatter_columns(model.H, 0, ins.vel, -C_b_s * C_n_b_ref * exp_so3(-psi));
-  scatter_columns(model.H, 0, ins.tilt,
+  scatter_columns(model.H, 0, ins_.vel, -C_b_s * C_n_b_ref * exp_so3(-psi));
+  scatter_columns(model.H, 0, ins_.tilt,
                   C_b_s * (C_n_b_ref * d_rotate_transposed_d_psi(psi, v_ned) +
                            L * C_n_b_ref * d_rotate_transposed_d_psi(psi, omega_ie_n)));
-  scatter_columns(model.H, 0, ins.gyro_bias, -C_b_s * L);
-  model.R = sigma_s_m_s_.array().square().matrix().asDiagonal();
-  return with_measurement(std::move(model), measurement, x_touched, std::move(h_of_x));
+  scatter_columns(model.H, 0, ins_.gyro_bias, -C_b_s * L);
+  model.R.setZero(3, 3);
+  model.R.diagonal() = sigma_s_m_s_.array().square().matrix();
+  set_measurement(*this, measurement, reference, x_touched, model);
+  return true;
 }
 
-std::optional<Measurement> BodyVelocityProcessor::simulate(const NavSolution& truth,
-                                                           const Eigen::VectorXd& /*true_touched*/,
-                                                           Rng& rng) const {
-  Measurement m;
-  m.t_s = truth.t_s;
-  m.z = predict(C_s_b_, lever_arm_b_m_, truth.C_b_n, truth.v_ned, truth.omega_ib_b, truth.lat_rad) + gaussian_noise(sigma_s_m_s_, rng);
-  return m;
+void BodyVelocityProcessor::measurement_function(const NavSolution& reference, const Eigen::VectorXd&,
+                                                 const Eigen::VectorXd& x, Eigen::VectorXd& h) const {
+  h = predict(C_s_b_, lever_arm_b_m_, exp_so3(gather(x, ins_.tilt)) * reference.C_b_n,
+              reference.v_ned - gather(x, ins_.vel), reference.omega_ib_b + gather(x, ins_.gyro_bias),
+              reference.lat_rad);
+}
+
+bool BodyVelocityProcessor::simulate(const NavSolution& truth, const Eigen::VectorXd& /*true_touched*/, Rng& rng,
+                                     Measurement& out) const {
+  out.t_s = truth.t_s;
+  out.z = predict(C_s_b_, lever_arm_b_m_, truth.C_b_n, truth.v_ned, truth.omega_ib_b, truth.lat_rad);
+  add_gaussian_noise(sigma_s_m_s_, rng, out.z);
+  return true;
 }
 
 }  // namespace pntfuse::sensors

@@ -5,6 +5,10 @@
 // Options: none (a `fusion.options` node, if any, is left unread, so its keys are reported).
 #include <pntfuse/fusion_strategy.hpp>
 
+#include <Eigen/Cholesky>
+
+#include <vector>
+
 namespace pntfuse::fusion {
 
 class Ekf final : public FusionStrategy {
@@ -17,12 +21,19 @@ class Ekf final : public FusionStrategy {
                     Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) override;
   // K = P Hᵀ S⁻¹ (Cholesky solve), S = H P Hᵀ + R; x⁺ = x + K (z − h) when z is given;
   // P⁺ = (I − K H) P (I − K H)ᵀ + K R Kᵀ.
-  UpdateResult do_update(const MeasurementModel& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
-                         Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) override;
+  void do_update(const MeasurementModel& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                 Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out, UpdateResult& out) override;
   std::unique_ptr<FusionStrategy> do_clone() const override { return std::make_unique<Ekf>(*this); }
 
-  // Scratch, reused across calls.
-  Eigen::MatrixXd work_, PHt_, WHt_;
+  // Scratch, reused across calls: updates keep one set per measurement size m, so a schedule
+  // mixing 1- and 3-row measurements allocates nothing once each size has been seen.
+  struct Scratch {
+    Eigen::MatrixXd PHt, WHt;  // N x m
+    Eigen::MatrixXd Kt;        // m x N
+    Eigen::LLT<Eigen::MatrixXd> llt;
+  };
+  Eigen::MatrixXd work_;
+  std::vector<Scratch> scratch_;  // indexed by m
 };
 
 }  // namespace pntfuse::fusion

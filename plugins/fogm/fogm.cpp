@@ -41,21 +41,24 @@ std::optional<ContinuousModel> Fogm::continuous_model(const NavSolution&) const 
   return model;
 }
 
-DiscreteDynamics Fogm::generate_dynamics(const NavSolution&, double t_from_s, double t_to_s,
-                                         bool split_noise) const {
+void Fogm::generate_dynamics(const NavSolution&, double t_from_s, double t_to_s, bool split_noise,
+                             DiscreteDynamics& out) const {
   const double dt_s = t_to_s - t_from_s;
   if (!(dt_s >= 0.0))
     throw std::invalid_argument(label() + ": generate_dynamics needs t_to >= t_from");
-  const Eigen::ArrayXd decay = (-dt_s / tau_s_.array()).exp();
-  DiscreteDynamics out;
-  out.Phi = decay.matrix().asDiagonal();
+  const Eigen::Index n = sigma_.size();
+  out.Phi.setZero(n, n);
+  out.Qd.setZero(n, n);
+  out.Phi.diagonal() = (-dt_s / tau_s_.array()).exp().matrix();
   // 1 − e^{−2Δt/τ} via expm1 keeps full precision for Δt ≪ τ.
-  out.Qd = (sigma_.array().square() * -(-2.0 * dt_s / tau_s_.array()).unaryExpr(
-                                             [](double a) { return std::expm1(a); }))
-               .matrix()
-               .asDiagonal();
-  if (split_noise) out.Qd_terms.push_back({"drive", out.Qd});
-  return out;
+  out.Qd.diagonal() = (sigma_.array().square() *
+                       -(-2.0 * dt_s / tau_s_.array()).unaryExpr([](double a) { return std::expm1(a); }))
+                          .matrix();
+  if (split_noise) {
+    out.Qd_terms.resize(1);
+    out.Qd_terms[0].source = "drive";
+    out.Qd_terms[0].Q = out.Qd;
+  }
 }
 
 }  // namespace pntfuse::inertial

@@ -21,8 +21,8 @@ class Fogm final : public StateBlock {
   std::vector<std::string> state_names() const override;
   Eigen::MatrixXd initial_covariance() const override;
   std::optional<ContinuousModel> continuous_model(const NavSolution& reference) const override;
-  DiscreteDynamics generate_dynamics(const NavSolution& reference, double t_from_s, double t_to_s,
-                                     bool split_noise) const override;
+  void generate_dynamics(const NavSolution& reference, double t_from_s, double t_to_s, bool split_noise,
+                         DiscreteDynamics& out) const override;
 
   const Eigen::VectorXd& sigma() const { return sigma_; }
   const Eigen::VectorXd& tau_s() const { return tau_s_; }

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <stdexcept>
 
 namespace pntfuse::sensors {
 
@@ -60,46 +61,48 @@ std::vector<std::string> MagneticAnomalyProcessor::block_labels() const {
   return {ins_.label, bias_label_};
 }
 
-std::optional<MeasurementModel> MagneticAnomalyProcessor::generate_model(
-    const Measurement& measurement, const NavSolution& reference,
-    const Eigen::VectorXd& x_touched) const {
-  const int pos_n = ins_.pos[0], pos_e = ins_.pos[1], bias = bias_index_;
-  const auto dp_ne = [pos_n, pos_e](const Eigen::VectorXd& x) { return Eigen::Vector2d(x[pos_n], x[pos_e]); };
+bool MagneticAnomalyProcessor::generate_model(const Measurement& measurement, const NavSolution& reference,
+                                              const Eigen::VectorXd& x_touched, MeasurementModel& model) const {
   const std::optional<Prediction> at_estimate = predict(*map_, reference, dp_ne(x_touched));
-  if (!at_estimate) return std::nullopt;
-
-  MeasurementModel model;
-  model.H = Eigen::MatrixXd::Zero(1, n_touched_);
-  model.H(0, pos_n) = -at_estimate->d_dne_nT_per_m.x();
-  model.H(0, pos_e) = -at_estimate->d_dne_nT_per_m.y();
-  if (bias >= 0) model.H(0, bias) = 1.0;
-  model.R = Eigen::MatrixXd::Constant(1, 1, sigma_nT_[0] * sigma_nT_[0]);
-  const double h0 = at_estimate->value_nT + (bias >= 0 ? x_touched[bias] : 0.0);
-  if (measurement.z.size() > 0) {
-    model.z = measurement.z;
-    model.h = Eigen::VectorXd::Constant(1, h0);
+  if (!at_estimate) return false;
+  model.H.setZero(1, n_touched_);
+  model.H(0, ins_.pos[0]) = -at_estimate->d_dne_nT_per_m.x();
+  model.H(0, ins_.pos[1]) = -at_estimate->d_dne_nT_per_m.y();
+  if (bias_index_ >= 0) model.H(0, bias_index_) = 1.0;
+  model.R.setConstant(1, 1, sigma_nT_[0] * sigma_nT_[0]);
+  if (measurement.z.size() == 0) {
+    model.z.resize(0);
+    model.h.resize(0);
+    return true;
   }
-  // Sigma points that leave the map fall back to the linearization about the estimate.
-  model.h_of_x = [map = map_, reference, dp_ne, bias, h0, H = model.H,
-                  x_hat = Eigen::VectorXd(x_touched)](const Eigen::VectorXd& x) -> Eigen::VectorXd {
-    const std::optional<Prediction> p = predict(*map, reference, dp_ne(x));
-    if (!p) return Eigen::VectorXd::Constant(1, h0) + H * (x - x_hat);
-    return Eigen::VectorXd::Constant(1, p->value_nT + (bias >= 0 ? x[bias] : 0.0));
-  };
-  return model;
+  model.z = measurement.z;
+  model.h.setConstant(1, at_estimate->value_nT + bias(x_touched));
+  return true;
 }
 
-std::optional<Measurement> MagneticAnomalyProcessor::simulate(const NavSolution& truth,
-                                                              const Eigen::VectorXd& true_touched,
-                                                              Rng& rng) const {
+// Sigma points that leave the map fall back to the linearization about the estimate x̂.
+void MagneticAnomalyProcessor::measurement_function(const NavSolution& reference, const Eigen::VectorXd& x_hat,
+                                                    const Eigen::VectorXd& x, Eigen::VectorXd& h) const {
+  if (const std::optional<Prediction> p = predict(*map_, reference, dp_ne(x))) {
+    h.setConstant(1, p->value_nT + bias(x));
+    return;
+  }
+  const std::optional<Prediction> at_estimate = predict(*map_, reference, dp_ne(x_hat));
+  if (!at_estimate)
+    throw std::domain_error(label() + ": the estimate the model was linearized about is off the map");
+  const Eigen::Vector2d d_ne = dp_ne(x) - dp_ne(x_hat);
+  h.setConstant(1, at_estimate->value_nT + bias(x) - at_estimate->d_dne_nT_per_m.dot(d_ne));
+}
+
+bool MagneticAnomalyProcessor::simulate(const NavSolution& truth, const Eigen::VectorXd& true_touched, Rng& rng,
+                                        Measurement& out) const {
   const std::optional<anomaly::MapSample> s =
       map_->sample(truth.lat_rad * kRadToDeg, truth.lon_rad * kRadToDeg);
-  if (!s) return std::nullopt;
-  Measurement m;
-  m.t_s = truth.t_s;
-  m.z = Eigen::VectorXd::Constant(1, s->value_nT + (bias_index_ >= 0 ? true_touched[bias_index_] : 0.0)) +
-        gaussian_noise(sigma_nT_, rng);
-  return m;
+  if (!s) return false;
+  out.t_s = truth.t_s;
+  out.z.setConstant(1, s->value_nT + bias(true_touched));
+  add_gaussian_noise(sigma_nT_, rng, out.z);
+  return true;
 }
 
 }  // namespace pntfuse::sensors

@@ -18,11 +18,13 @@ class MagneticAnomalyProcessor final : public MeasurementProcessor {
  public:
   void configure(const ConfigNode& config) override;
   std::vector<std::string> block_labels() const override;
-  std::optional<MeasurementModel> generate_model(const Measurement& measurement,
-                                                 const NavSolution& reference,
-                                                 const Eigen::VectorXd& x_touched) const override;
-  std::optional<Measurement> simulate(const NavSolution& truth, const Eigen::VectorXd& true_touched,
-                                      Rng& rng) const override;
+  bool generate_model(const Measurement& measurement, const NavSolution& reference,
+                      const Eigen::VectorXd& x_touched, MeasurementModel& model) const override;
+  bool has_measurement_function() const override { return true; }
+  void measurement_function(const NavSolution& reference, const Eigen::VectorXd& x_hat,
+                            const Eigen::VectorXd& x, Eigen::VectorXd& h) const override;
+  bool simulate(const NavSolution& truth, const Eigen::VectorXd& true_touched, Rng& rng,
+                Measurement& out) const override;
 
  private:
   InsStates ins_;
@@ -30,7 +32,11 @@ class MagneticAnomalyProcessor final : public MeasurementProcessor {
   int bias_index_ = -1;     // column of the bias within the touched vector
   int n_touched_ = 0;
   Eigen::VectorXd sigma_nT_ = Eigen::VectorXd::Ones(1);
-  std::shared_ptr<const anomaly::Map> map_;  // immutable after configure(): shared by h_of_x closures
+  std::shared_ptr<const anomaly::Map> map_;  // immutable after configure()
+
+  // North and east position errors, and the bias (0 without a bias block), of touched states x.
+  Eigen::Vector2d dp_ne(const Eigen::VectorXd& x) const { return {x[ins_.pos[0]], x[ins_.pos[1]]}; }
+  double bias(const Eigen::VectorXd& x) const { return bias_index_ >= 0 ? x[bias_index_] : 0.0; }
 };
 
 }  // namespace pntfuse::sensors

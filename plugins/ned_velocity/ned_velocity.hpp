@@ -9,11 +9,13 @@ class NedVelocityProcessor final : public MeasurementProcessor {
  public:
   void configure(const ConfigNode& config) override;
   std::vector<std::string> block_labels() const override { return {ins_.label}; }
-  std::optional<MeasurementModel> generate_model(const Measurement& measurement,
-                                                 const NavSolution& reference,
-                                                 const Eigen::VectorXd& x_touched) const override;
-  std::optional<Measurement> simulate(const NavSolution& truth, const Eigen::VectorXd& true_touched,
-                                      Rng& rng) const override;
+  bool generate_model(const Measurement& measurement, const NavSolution& reference,
+                      const Eigen::VectorXd& x_touched, MeasurementModel& model) const override;
+  bool has_measurement_function() const override { return true; }
+  void measurement_function(const NavSolution& reference, const Eigen::VectorXd& x_hat,
+                            const Eigen::VectorXd& x, Eigen::VectorXd& h) const override;
+  bool simulate(const NavSolution& truth, const Eigen::VectorXd& true_touched, Rng& rng,
+                Measurement& out) const override;
 
  private:
   InsStates ins_;

@@ -54,7 +54,7 @@ std::string format_vector(const Eigen::Vector3d& v) {
 // stored Φ terms (split_qd), Qd_s = Δt Σ_{j,l} G_j G_lᵀ/(j+l+1) with G_j = T_j E_s L_s, so the
 // powers of A are computed once for Φ and all sources. Horner's scheme was considered: it needs
 // the term count up front and does the same number of A products as the recursion. No heap
-// allocation until the DiscreteDynamics result is filled.
+// allocation: the results are written into the host's DiscreteDynamics workspace.
 // Measured per step at Δt = 1 s (HG9900 level flight; callgrind instructions, and CPU time on a
 // shared 2-core AMD EPYC, median of 7 x 5000 calls): total Qd 57 k instructions / 5.6 µs (the
 // former per-series 9x9 lazy products: 120 k / 12.3 µs); split_noise 88 k / 7.1 µs (former: one
@@ -616,8 +616,8 @@ std::optional<ContinuousModel> Pinson15Ned::continuous_model(const NavSolution& 
   return ContinuousModel{error_dynamics(reference), noise_terms(reference.C_b_n)};
 }
 
-DiscreteDynamics Pinson15Ned::generate_dynamics(const NavSolution& reference, double t_from_s,
-                                                double t_to_s, bool split_noise) const {
+void Pinson15Ned::generate_dynamics(const NavSolution& reference, double t_from_s, double t_to_s,
+                                    bool split_noise, DiscreteDynamics& out) const {
   const double dt_s = t_to_s - t_from_s;
   if (!(dt_s >= 0.0))
     throw std::invalid_argument(label() + ": generate_dynamics needs t_to >= t_from");
@@ -625,7 +625,6 @@ DiscreteDynamics Pinson15Ned::generate_dynamics(const NavSolution& reference, do
   Partition sparse;
   if (dt_s <= kMaxSeriesStep_s && partition(F, sparse)) {
     const std::array<NoiseBlock, kNoiseSources> q = noise_blocks(imu_, reference.C_b_n);
-    DiscreteDynamics out;
     if (split_noise) {
       PhiTerms terms;
       SeriesDiscretizer<0> series(sparse, {}, dt_s, &terms);
@@ -650,7 +649,7 @@ DiscreteDynamics Pinson15Ned::generate_dynamics(const NavSolution& reference, do
         split_qd(terms, factors, bias_variance, dt_s, Qd);
         out.Qd = out.Qd_terms[0].Q;
         for (int s = 1; s < kNoiseSources; ++s) out.Qd += out.Qd_terms[s].Q;
-        return out;
+        return;
       }
     } else {
       std::array<NoiseBlock, 1> total;
@@ -662,11 +661,11 @@ DiscreteDynamics Pinson15Ned::generate_dynamics(const NavSolution& reference, do
       if (series.run()) {
         series.phi(out.Phi);
         series.qd(0, out.Qd);
-        return out;
+        return;
       }
     }
   }
-  return discretize(ContinuousModel{F, noise_terms(reference.C_b_n)}, dt_s, split_noise);
+  discretize(ContinuousModel{F, noise_terms(reference.C_b_n)}, dt_s, split_noise, out);
 }
 
 Eigen::VectorXd Pinson15Ned::error_state(const InertialState& indicated,

@@ -51,8 +51,8 @@ class Pinson15Ned final : public StateBlock, public InertialErrorModel {
   // split_noise the per-source Qd come from the Φ series' own terms); falls back to the exact
   // discretize() for steps over 10 s, a series that does not converge, or an F outside the
   // structure.
-  DiscreteDynamics generate_dynamics(const NavSolution& reference, double t_from_s, double t_to_s,
-                                     bool split_noise) const override;
+  void generate_dynamics(const NavSolution& reference, double t_from_s, double t_to_s, bool split_noise,
+                         DiscreteDynamics& out) const override;
   const InertialErrorModel* inertial() const override { return this; }
 
   ImuErrorModel imu_model() const override { return imu_; }

@@ -94,10 +94,15 @@ void Ukf::do_propagate(const DiscreteDynamics& joint, const Eigen::VectorXd& x, 
   const Eigen::Index n = x.size();
   const Weights w = weights(n);
   const Eigen::MatrixXd dX = sigma_offsets(P, w.gamma);
-  const Eigen::VectorXd y0 = joint.propagate(x);
+  Eigen::VectorXd y0, point, y;
+  joint.propagate->evaluate(x, y0);
   if (y0.size() != n) throw std::invalid_argument("propagate: the propagate function returned the wrong size");
   Eigen::MatrixXd D(n, 2 * n);
-  for (Eigen::Index i = 0; i < 2 * n; ++i) D.col(i) = joint.propagate(x + dX.col(i)) - y0;
+  for (Eigen::Index i = 0; i < 2 * n; ++i) {
+    point = x + dX.col(i);
+    joint.propagate->evaluate(point, y);
+    D.col(i) = y - y0;
+  }
   const Moments mo = moments(y0, D, w);
   P_out = joint.Qd;
   P_out.noalias() += w.other * (mo.dev * mo.dev.transpose());
@@ -105,8 +110,8 @@ void Ukf::do_propagate(const DiscreteDynamics& joint, const Eigen::VectorXd& x, 
   x_out = mo.mean;
 }
 
-UpdateResult Ukf::do_update(const MeasurementModel& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
-                            Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) {
+void Ukf::do_update(const MeasurementModel& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                    Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out, UpdateResult& out) {
   const Eigen::Index n = x.size();
   const Eigen::Index m = joint.H.rows();
   const Weights w = weights(n);
@@ -115,30 +120,35 @@ UpdateResult Ukf::do_update(const MeasurementModel& joint, const Eigen::VectorXd
   Eigen::VectorXd z0;
   Eigen::MatrixXd D(m, 2 * n);
   if (joint.h_of_x) {
-    z0 = joint.h_of_x(x);
+    joint.h_of_x->evaluate(x, z0);
     if (z0.size() != m) throw std::invalid_argument("update: h_of_x returned the wrong size");
-    for (Eigen::Index i = 0; i < 2 * n; ++i) D.col(i) = joint.h_of_x(x + dX.col(i)) - z0;
+    Eigen::VectorXd point, z;
+    for (Eigen::Index i = 0; i < 2 * n; ++i) {
+      point = x + dX.col(i);
+      joint.h_of_x->evaluate(point, z);
+      D.col(i) = z - z0;
+    }
   } else {
     z0 = joint.h.size() != 0 ? joint.h : Eigen::VectorXd::Zero(m);
     D.noalias() = joint.H * dX;
   }
   const Moments mo = moments(z0, D, w);
 
-  UpdateResult out;
   out.S = joint.R;
   out.S.noalias() += w.other * (mo.dev * mo.dev.transpose());
   out.S.noalias() += w.cov0 * (mo.dev0 * mo.dev0.transpose());
   symmetrize(out.S);
-  const Eigen::LLT<Eigen::MatrixXd> llt = factor_innovation(out.S);
+  Eigen::LLT<Eigen::MatrixXd> llt;
+  factor_innovation(out.S, llt);
   // P_xz = Σ Wi dX_i dZ_iᵀ (the centre point has no state deviation).
   const Eigen::MatrixXd Pxz = w.other * (dX * mo.dev.transpose());  // n x m
-  out.K = llt.solve(Pxz.transpose()).transpose();
+  Eigen::MatrixXd Kt;
+  solve_gain(llt, Pxz, Kt, out.K);
 
   P_out = P;
   work_.noalias() = out.K * out.S;
   P_out.noalias() -= work_ * out.K.transpose();
   apply_gain(joint, mo.mean, out, x, x_out);
-  return out;
 }
 
 }  // namespace pntfuse::fusion

@@ -33,8 +33,8 @@ class Ukf final : public FusionStrategy {
  private:
   void do_propagate(const DiscreteDynamics& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
                     Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) override;
-  UpdateResult do_update(const MeasurementModel& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
-                         Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) override;
+  void do_update(const MeasurementModel& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                 Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out, UpdateResult& out) override;
   std::unique_ptr<FusionStrategy> do_clone() const override { return std::make_unique<Ukf>(*this); }
 
   struct Weights {

@@ -38,7 +38,7 @@ TEST(Cli, Version) {
   pntfuse::test::TempDir dir;
   const auto r = run_command(kBinary, "--version", dir.path());
   EXPECT_EQ(r.exit_code, 0);
-  EXPECT_EQ(r.out.rfind("pntfuse 0.1.0 (plugin API 2, gcc-", 0), 0u) << r.out;
+  EXPECT_EQ(r.out.rfind("pntfuse 0.1.0 (plugin API 3, gcc-", 0), 0u) << r.out;
 }
 
 TEST(Cli, HelpListsEveryCommandAndHelpCommandShowsOptions) {

@@ -3,9 +3,12 @@
 // and matched.
 #include <pntfuse/testing/conformance.hpp>
 
+#include <pntfuse/sensor_helpers.hpp>
+
 #include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
 
 namespace kit = pntfuse::testing;
@@ -28,7 +31,7 @@ std::string failures_of(const std::function<void()>& f) {
 // Two-state oscillator-like block: x1' = x2, x2' = −ω² x1 + w.
 class ToyBlock : public pntfuse::StateBlock {
  public:
-  enum class Flaw { none, first_order_phi, qd_terms_missing, p0_terms_wrong, duplicate_names };
+  enum class Flaw { none, first_order_phi, qd_terms_missing, p0_terms_wrong, duplicate_names, caches_qd };
   explicit ToyBlock(Flaw flaw = Flaw::none) : flaw_(flaw) {}
   void configure(const pntfuse::ConfigNode& config) override { sigma_ = config.positive("sigma"); }
   std::vector<std::string> state_names() const override {
@@ -49,13 +52,22 @@ class ToyBlock : public pntfuse::StateBlock {
     model.noise.push_back({"jitter", Eigen::Vector2d(0.05, 0.0).asDiagonal()});
     return model;
   }
-  pntfuse::DiscreteDynamics generate_dynamics(const pntfuse::NavSolution& ref, double t0, double t1,
-                                              bool split) const override {
-    pntfuse::DiscreteDynamics dyn = StateBlock::generate_dynamics(ref, t0, t1, split);
+  void generate_dynamics(const pntfuse::NavSolution& ref, double t0, double t1, bool split,
+                         pntfuse::DiscreteDynamics& dyn) const override {
+    if (flaw_ == Flaw::caches_qd) {  // assumes the workspace still holds its own earlier Qd
+      pntfuse::DiscreteDynamics fresh;
+      StateBlock::generate_dynamics(ref, t0, t1, split, fresh);
+      dyn.Phi = fresh.Phi;
+      if (dyn.Qd.rows() != 2) {
+        dyn.Qd = fresh.Qd;
+        dyn.Qd_terms = fresh.Qd_terms;
+      }
+      return;
+    }
+    StateBlock::generate_dynamics(ref, t0, t1, split, dyn);
     if (flaw_ == Flaw::first_order_phi)
       dyn.Phi = Eigen::Matrix2d::Identity() + continuous_model(ref)->F * (t1 - t0);
     if (flaw_ == Flaw::qd_terms_missing && split) dyn.Qd_terms.pop_back();
-    return dyn;
   }
 
  private:
@@ -66,14 +78,12 @@ class ToyBlock : public pntfuse::StateBlock {
 // Measures x1 of a two-state block: z = x1_true + v, linearized about reference 0.
 class ToyProcessor : public pntfuse::MeasurementProcessor {
  public:
-  enum class Flaw { none, h_sign, noise_too_big, noise_biased, asymmetric_r };
+  enum class Flaw { none, h_sign, noise_too_big, noise_biased, asymmetric_r, stale_h };
   explicit ToyProcessor(Flaw flaw = Flaw::none) : flaw_(flaw) {}
   void configure(const pntfuse::ConfigNode& config) override { sigma_ = config.positive("sigma"); }
   std::vector<std::string> block_labels() const override { return {"toy"}; }
-  std::optional<pntfuse::MeasurementModel> generate_model(const pntfuse::Measurement& meas,
-                                                          const pntfuse::NavSolution&,
-                                                          const Eigen::VectorXd& x) const override {
-    pntfuse::MeasurementModel model;
+  bool generate_model(const pntfuse::Measurement& meas, const pntfuse::NavSolution&, const Eigen::VectorXd& x,
+                      pntfuse::MeasurementModel& model) const override {
     model.H = Eigen::RowVector2d(flaw_ == Flaw::h_sign ? -1.0 : 1.0, 0.0);
     model.R = Eigen::MatrixXd::Constant(1, 1, sigma_ * sigma_);
     if (flaw_ == Flaw::asymmetric_r) {
@@ -82,20 +92,23 @@ class ToyProcessor : public pntfuse::MeasurementProcessor {
       model.H = Eigen::MatrixXd::Zero(2, 2);
       model.H(0, 0) = model.H(1, 1) = 1.0;
     }
+    model.z = meas.z;
     if (meas.z.size()) {
-      model.z = meas.z;
       model.h = x.head(model.H.rows());
+    } else if (flaw_ != Flaw::stale_h) {  // stale_h: leaves an earlier h in covariance mode
+      model.h.resize(0);
     }
-    return model;
+    return true;
   }
-  std::optional<pntfuse::Measurement> simulate(const pntfuse::NavSolution& truth, const Eigen::VectorXd& x,
-                                               pntfuse::Rng& rng) const override {
+  bool simulate(const pntfuse::NavSolution& truth, const Eigen::VectorXd& x, pntfuse::Rng& rng,
+                pntfuse::Measurement& out) const override {
     std::normal_distribution<double> v(flaw_ == Flaw::noise_biased ? 0.2 * sigma_ : 0.0,
                                        flaw_ == Flaw::noise_too_big ? 1.15 * sigma_ : sigma_);
     const int m = flaw_ == Flaw::asymmetric_r ? 2 : 1;
     Eigen::VectorXd z = x.head(m);
     for (int i = 0; i < m; ++i) z(i) += v(rng);
-    return pntfuse::Measurement{truth.t_s, z};
+    out = pntfuse::Measurement{truth.t_s, z};
+    return true;
   }
 
  private:
@@ -115,10 +128,8 @@ class WrongSignFilter : public pntfuse::FusionStrategy {
     x_out = d.Phi * x;
     P_out = d.Phi * P * d.Phi.transpose() + d.Qd;
   }
-  pntfuse::UpdateResult do_update(const pntfuse::MeasurementModel& m, const Eigen::VectorXd& x,
-                                  const Eigen::MatrixXd& P, Eigen::VectorXd& x_out,
-                                  Eigen::MatrixXd& P_out) override {
-    pntfuse::UpdateResult r;
+  void do_update(const pntfuse::MeasurementModel& m, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                 Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out, pntfuse::UpdateResult& r) override {
     r.S = m.H * P * m.H.transpose() + m.R;
     r.K = P * m.H.transpose() * r.S.inverse();
     if (m.z.size()) {
@@ -126,7 +137,6 @@ class WrongSignFilter : public pntfuse::FusionStrategy {
       x_out = x - r.K * r.innovation;
     }
     P_out = P - r.K * r.S * r.K.transpose();
-    return r;
   }
   std::unique_ptr<pntfuse::FusionStrategy> do_clone() const override {
     return no_clone_ ? nullptr : std::make_unique<WrongSignFilter>(*this);
@@ -145,21 +155,25 @@ class VelocitySensor : public pntfuse::MeasurementProcessor {
     ins_ = pntfuse::resolve_ins_block(config, context(), pntfuse::kVelocity);
   }
   std::vector<std::string> block_labels() const override { return {ins_.label}; }
-  std::optional<pntfuse::MeasurementModel> generate_model(const pntfuse::Measurement& meas,
-                                                          const pntfuse::NavSolution& reference,
-                                                          const Eigen::VectorXd& x) const override {
-    pntfuse::MeasurementModel model;
-    model.H = Eigen::MatrixXd::Zero(3, ins_.size);
+  bool generate_model(const pntfuse::Measurement& meas, const pntfuse::NavSolution& reference,
+                      const Eigen::VectorXd& x, pntfuse::MeasurementModel& model) const override {
+    model.H.setZero(3, ins_.size);
     pntfuse::scatter_columns(model.H, 0, ins_.vel, sign_ * Eigen::Matrix3d::Identity());
     model.R = sigma_.array().square().matrix().asDiagonal();
-    return pntfuse::with_measurement(std::move(model), meas, x,
-                                     [v = reference.v_ned, vel = ins_.vel, s = sign_](const Eigen::VectorXd& xs) {
-                                       return Eigen::VectorXd(v + s * pntfuse::gather(xs, vel));
-                                     });
+    pntfuse::set_measurement(*this, meas, reference, x, model);
+    return true;
   }
-  std::optional<pntfuse::Measurement> simulate(const pntfuse::NavSolution& truth, const Eigen::VectorXd&,
-                                               pntfuse::Rng& rng) const override {
-    return pntfuse::Measurement{truth.t_s, truth.v_ned + pntfuse::gaussian_noise(sigma_, rng)};
+  bool has_measurement_function() const override { return true; }
+  void measurement_function(const pntfuse::NavSolution& reference, const Eigen::VectorXd&, const Eigen::VectorXd& x,
+                            Eigen::VectorXd& h) const override {
+    h = reference.v_ned + sign_ * pntfuse::gather(x, ins_.vel);
+  }
+  bool simulate(const pntfuse::NavSolution& truth, const Eigen::VectorXd&, pntfuse::Rng& rng,
+                pntfuse::Measurement& out) const override {
+    out.t_s = truth.t_s;
+    out.z = truth.v_ned;
+    pntfuse::add_gaussian_noise(sigma_, rng, out.z);
+    return true;
   }
 
  private:
@@ -206,6 +220,8 @@ TEST(ConformanceKit, CatchesBrokenStateBlocks) {
   EXPECT_NE(failures(ToyBlock::Flaw::qd_terms_missing).find("sum of Qd_terms"), std::string::npos);
   EXPECT_NE(failures(ToyBlock::Flaw::p0_terms_wrong).find("sum of initial_covariance_terms"), std::string::npos);
   EXPECT_NE(failures(ToyBlock::Flaw::duplicate_names).find("appears twice"), std::string::npos);
+  EXPECT_NE(failures(ToyBlock::Flaw::caches_qd).find("into a workspace holding an earlier model"), std::string::npos);
+  EXPECT_EQ(failures(ToyBlock::Flaw::none), "");
 }
 
 TEST(ConformanceKit, CatchesBrokenProcessors) {
@@ -224,6 +240,8 @@ TEST(ConformanceKit, CatchesBrokenProcessors) {
   EXPECT_NE(failures(ToyProcessor::Flaw::noise_too_big).find("std of the simulated innovations"), std::string::npos);
   EXPECT_NE(failures(ToyProcessor::Flaw::noise_biased).find("mean of the simulated innovations"), std::string::npos);
   EXPECT_NE(failures(ToyProcessor::Flaw::asymmetric_r).find("R is not symmetric"), std::string::npos);
+  EXPECT_NE(failures(ToyProcessor::Flaw::stale_h).find("left z or h from the earlier model"), std::string::npos);
+  EXPECT_EQ(failures(ToyProcessor::Flaw::none), "");
 }
 
 // Without an inertial block of its own the kit checks the sign/frame convention against the

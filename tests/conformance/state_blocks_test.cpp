@@ -1,4 +1,5 @@
 // The conformance kit on the built-in state blocks.
+#include <pntfuse/value_calls.hpp>
 #include "common.hpp"
 
 #include <fogm.hpp>
@@ -47,7 +48,7 @@ TEST(FogmConformance, ScalarAndVector) {
   // Closed form for the scalar case (Gelb, "Applied Optimal Estimation", §4.6): over Δt,
   // Φ = e^{−Δt/τ}, Qd = σ² (1 − e^{−2Δt/τ}).
   const auto block = kit::make_configured<pntfuse::inertial::Fogm>("sigma: 10.0\ntau: 600", "bias");
-  const auto dyn = block->generate_dynamics(checks.references[0], 0.0, 30.0, false);
+  const auto dyn = dynamics_of(*block, checks.references[0], 0.0, 30.0, false);
   EXPECT_NEAR(dyn.Phi(0, 0), std::exp(-30.0 / 600.0), 1e-12);
   EXPECT_NEAR(dyn.Qd(0, 0), 100.0 * (1.0 - std::exp(-60.0 / 600.0)), 1e-9);
   EXPECT_EQ(block->state_names(), std::vector<std::string>{"value"});

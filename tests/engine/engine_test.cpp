@@ -92,7 +92,7 @@ TEST(FusionEngine, JointDynamicsAreBlockDiagonalWithNamedNoiseTerms) {
     Qd(2, 2) = 0.2 * dt;
     Qd.bottomRightCorner(3, 3) = f.c->terms[0].Q + f.c->terms[1].Q;
     EXPECT_LT((joint.Qd - Qd).cwiseAbs().maxCoeff(), 1e-14);
-    EXPECT_FALSE(static_cast<bool>(joint.propagate));
+    EXPECT_EQ(joint.propagate, nullptr);
 
     if (!split) {
       EXPECT_TRUE(joint.Qd_terms.empty());
@@ -127,10 +127,11 @@ TEST(FusionEngine, JointPropagateAppliesEachBlockFunctionToItsSlice) {
   x0 << 1.0, -2.0, 3.0, 0.5, -1.5, 2.5;
   engine.strategy().set_estimate(x0);
   const DiscreteDynamics& joint = engine.propagate(NavSolution{}, 0.0, 1.0);
-  ASSERT_TRUE(static_cast<bool>(joint.propagate));
-  Eigen::VectorXd expected(6);
+  ASSERT_NE(joint.propagate, nullptr);
+  Eigen::VectorXd expected(6), y;
   expected << 1.0 - 2.0, -2.0, 3.0, 0.25, 2.25, 6.25;  // Φ_a x_a, Φ_b x_b, f_c(x_c)
-  EXPECT_EQ(joint.propagate(x0), expected);
+  joint.propagate->evaluate(x0, y);
+  EXPECT_EQ(y, expected);
   EXPECT_EQ(engine.strategy().estimate(), expected);  // the EKF used it for the mean
 }
 
@@ -173,7 +174,10 @@ TEST(FusionEngine, RoutesColumnsOfProcessorTouchingBlocksThreeAndOne) {
   ASSERT_EQ(joint_H.cols(), 6);
   for (int r = 0; r < 2; ++r)
     for (int col = 0; col < 6; ++col) EXPECT_EQ(joint_H(r, col), Hj(r, col)) << r << "," << col;
-  EXPECT_LT((update->joint_model.h_of_x(x) - Hj * x).norm(), 1e-14);
+  ASSERT_NE(update->joint_model.h_of_x, nullptr);
+  Eigen::VectorXd h_at_x;
+  update->joint_model.h_of_x->evaluate(x, h_at_x);
+  EXPECT_LT((h_at_x - Hj * x).norm(), 1e-14);
 
   // Dense textbook update with an explicit inverse, independent of the strategy's algebra.
   const Eigen::Vector2d h = H * expected_touched;
@@ -234,15 +238,15 @@ TEST(FusionEngine, RejectsWrongModelSizesNamingTheProcessor) {
   expect_call_error(update, {who, "H has non-finite"});
   proc->tamper = [](MeasurementModel&) { throw std::runtime_error("map file vanished"); };
   expect_call_error(update, {"gps (measurement_processor): map file vanished"});
-  // h_of_x returning the wrong size, found while the UKF evaluates it: the processor is named.
-  proc->tamper = [](MeasurementModel& m) { m.h_of_x = [](const Eigen::VectorXd&) { return Eigen::VectorXd(3); }; };
+  // The measurement function returning the wrong size, found while the UKF evaluates it: the
+  // processor is named.
+  proc->tamper = nullptr;
+  proc->tamper_h = [](Eigen::VectorXd& h) { h = Eigen::VectorXd::Zero(3); };
   Fixture g;
   FusionEngine ukf_engine(g.blocks(), {proc}, std::make_shared<fusion::Ukf>());
   expect_call_error([&] { ukf_engine.update(0, meas, NavSolution{}); },
-                    {who, "h_of_x returned 3 entries, expected 2"});
-  proc->tamper = [](MeasurementModel& m) {
-    m.h_of_x = [](const Eigen::VectorXd&) -> Eigen::VectorXd { throw std::domain_error("off the map"); };
-  };
+                    {who, "measurement_function returned 3 entries, expected 2"});
+  proc->tamper_h = [](Eigen::VectorXd&) { throw std::domain_error("off the map"); };
   expect_call_error([&] { ukf_engine.update(0, meas, NavSolution{}); }, {who + ": off the map"});
   // The strategy's state is untouched by the rejected updates.
   EXPECT_EQ(engine.strategy().estimate(), Eigen::VectorXd::Zero(6));

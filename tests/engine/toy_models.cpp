@@ -35,25 +35,31 @@ Eigen::MatrixXd ConstantVelocityBlock::initial_covariance() const {
   return var.asDiagonal();
 }
 
-DiscreteDynamics ConstantVelocityBlock::generate_dynamics(const NavSolution&, double t_from_s,
-                                                          double t_to_s, bool split_noise) const {
+Eigen::MatrixXd ConstantVelocityBlock::transition(double dt_s) const {
+  Eigen::MatrixXd Phi = Eigen::MatrixXd::Identity(2 * dims_, 2 * dims_);
+  Phi.topRightCorner(dims_, dims_) = dt_s * Eigen::MatrixXd::Identity(dims_, dims_);
+  return Phi;
+}
+
+void ConstantVelocityBlock::generate_dynamics(const NavSolution&, double t_from_s, double t_to_s, bool split_noise,
+                                              DiscreteDynamics& out) const {
   const double dt = t_to_s - t_from_s;
   const int d = dims_;
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(d, d);
-  DiscreteDynamics out;
-  out.Phi = Eigen::MatrixXd::Identity(2 * d, 2 * d);
-  out.Phi.topRightCorner(d, d) = dt * I;
+  out.Phi = transition(dt);
   Eigen::MatrixXd unit(2 * d, 2 * d);
   unit << dt * dt * dt / 3.0 * I, dt * dt / 2.0 * I, dt * dt / 2.0 * I, dt * I;
   out.Qd = Eigen::MatrixXd::Zero(2 * d, 2 * d);
+  if (split_noise) out.Qd_terms.clear();
   for (const auto& [source, q] : noise_) {
     out.Qd += q * unit;
     if (split_noise) out.Qd_terms.push_back(NoiseTerm{source, q * unit});
   }
-  if (with_propagate_) {
-    out.propagate = [Phi = out.Phi](const Eigen::VectorXd& x) { return Eigen::VectorXd(Phi * x); };
-  }
-  return out;
+}
+
+void ConstantVelocityBlock::propagate_state(const NavSolution&, double t_from_s, double t_to_s,
+                                            const Eigen::VectorXd& x_from, Eigen::VectorXd& x_to) const {
+  x_to = transition(t_to_s - t_from_s) * x_from;
 }
 
 Eigen::MatrixXd RandomWalkBlock::initial_covariance() const {
@@ -64,40 +70,42 @@ std::optional<ContinuousModel> RandomWalkBlock::continuous_model(const NavSoluti
   return ContinuousModel{Eigen::MatrixXd::Zero(1, 1), {NoiseTerm{"drift", Eigen::MatrixXd::Constant(1, 1, q_)}}};
 }
 
-DiscreteDynamics GenericBlock::generate_dynamics(const NavSolution&, double, double,
-                                                 bool split_noise) const {
+void GenericBlock::generate_dynamics(const NavSolution&, double, double, bool split_noise,
+                                     DiscreteDynamics& out) const {
   if (before_dynamics) before_dynamics();
-  DiscreteDynamics out;
   out.Phi = Phi;
   const auto n = static_cast<Eigen::Index>(names.size());
   out.Qd = Eigen::MatrixXd::Zero(n, n);
   for (const NoiseTerm& t : terms) out.Qd += t.Q;
   if (split_noise) out.Qd_terms = terms;
-  out.propagate = propagate;
-  return out;
 }
 
-std::optional<MeasurementModel> LinearProcessor::generate_model(const Measurement& measurement,
-                                                                const NavSolution&,
-                                                                const Eigen::VectorXd& x_touched) const {
+bool LinearProcessor::generate_model(const Measurement& measurement, const NavSolution&,
+                                     const Eigen::VectorXd& x_touched, MeasurementModel& model) const {
   last_x_touched = x_touched;
-  MeasurementModel model;
   model.H = H_;
   model.R = R_;
+  model.z = measurement.z;
   if (measurement.z.size() != 0) {
-    model.z = measurement.z;
     model.h = H_ * x_touched;
+  } else {
+    model.h.resize(0);
   }
-  if (with_h_of_x_)
-    model.h_of_x = [H = H_](const Eigen::VectorXd& x) { return Eigen::VectorXd(H * x); };
   if (tamper) tamper(model);
-  return model;
+  return true;
 }
 
-std::optional<Measurement> LinearProcessor::simulate(const NavSolution& truth,
-                                                     const Eigen::VectorXd& true_touched, Rng& rng) const {
+void LinearProcessor::measurement_function(const NavSolution&, const Eigen::VectorXd&, const Eigen::VectorXd& x,
+                                           Eigen::VectorXd& h) const {
+  h = H_ * x;
+  if (tamper_h) tamper_h(h);
+}
+
+bool LinearProcessor::simulate(const NavSolution& truth, const Eigen::VectorXd& true_touched, Rng& rng,
+                               Measurement& out) const {
   const Eigen::MatrixXd L = R_.llt().matrixL();
-  return Measurement{truth.t_s, H_ * true_touched + L * gaussian(R_.rows(), rng)};
+  out = Measurement{truth.t_s, H_ * true_touched + L * gaussian(R_.rows(), rng)};
+  return true;
 }
 
 Eigen::VectorXd RangeProcessor::ranges(const Eigen::VectorXd& x) const {
@@ -106,28 +114,28 @@ Eigen::VectorXd RangeProcessor::ranges(const Eigen::VectorXd& x) const {
   return r;
 }
 
-std::optional<MeasurementModel> RangeProcessor::generate_model(const Measurement& measurement,
-                                                               const NavSolution&,
-                                                               const Eigen::VectorXd& x_touched) const {
+bool RangeProcessor::generate_model(const Measurement& measurement, const NavSolution&,
+                                    const Eigen::VectorXd& x_touched, MeasurementModel& model) const {
   const Eigen::Index m = static_cast<Eigen::Index>(beacons_.size());
-  MeasurementModel model;
   model.H = Eigen::MatrixXd::Zero(m, x_touched.size());
   for (Eigen::Index i = 0; i < m; ++i) {
     const Eigen::Vector2d d = x_touched.head<2>() - beacons_[i];
     model.H.row(i).head<2>() = d.transpose() / d.norm();
   }
   model.R = sigma_m_ * sigma_m_ * Eigen::MatrixXd::Identity(m, m);
+  model.z = measurement.z;
   if (measurement.z.size() != 0) {
-    model.z = measurement.z;
     model.h = ranges(x_touched);
+  } else {
+    model.h.resize(0);
   }
-  model.h_of_x = [this](const Eigen::VectorXd& x) { return ranges(x); };
-  return model;
+  return true;
 }
 
-std::optional<Measurement> RangeProcessor::simulate(const NavSolution& truth,
-                                                    const Eigen::VectorXd& true_touched, Rng& rng) const {
-  return Measurement{truth.t_s, ranges(true_touched) + sigma_m_ * gaussian(beacons_.size(), rng)};
+bool RangeProcessor::simulate(const NavSolution& truth, const Eigen::VectorXd& true_touched, Rng& rng,
+                              Measurement& out) const {
+  out = Measurement{truth.t_s, ranges(true_touched) + sigma_m_ * gaussian(beacons_.size(), rng)};
+  return true;
 }
 
 }  // namespace pntfuse::toy

@@ -31,14 +31,18 @@ class ConstantVelocityBlock final : public StateBlock {
   void configure(const ConfigNode&) override {}
   std::vector<std::string> state_names() const override;
   Eigen::MatrixXd initial_covariance() const override;
-  DiscreteDynamics generate_dynamics(const NavSolution&, double t_from_s, double t_to_s,
-                                     bool split_noise) const override;
+  void generate_dynamics(const NavSolution&, double t_from_s, double t_to_s, bool split_noise,
+                         DiscreteDynamics& out) const override;
+  bool has_nonlinear_dynamics() const override { return with_propagate_; }
+  void propagate_state(const NavSolution&, double t_from_s, double t_to_s, const Eigen::VectorXd& x_from,
+                       Eigen::VectorXd& x_to) const override;
 
  private:
+  Eigen::MatrixXd transition(double dt_s) const;
   int dims_;
   double sigma_pos_m_, sigma_vel_mps_;
   std::vector<std::pair<std::string, double>> noise_;
-  bool with_propagate_;  // also hand out x ↦ Φ x as a propagate function
+  bool with_propagate_;  // also propagate nonlinearly, with x ↦ Φ x
 };
 
 // Scalar random walk "value" with spectral density q, through the SDK's default
@@ -61,17 +65,23 @@ class GenericBlock final : public StateBlock {
   std::vector<std::string> names;
   Eigen::MatrixXd P0, Phi;
   std::vector<NoiseTerm> terms;
-  std::function<Eigen::VectorXd(const Eigen::VectorXd&)> propagate;
+  std::function<Eigen::VectorXd(const Eigen::VectorXd&)> propagate;  // set before the engine is built
   std::function<void()> before_dynamics;  // e.g. throws
 
   void configure(const ConfigNode&) override {}
   std::vector<std::string> state_names() const override { return names; }
   Eigen::MatrixXd initial_covariance() const override { return P0; }
-  DiscreteDynamics generate_dynamics(const NavSolution&, double, double, bool split_noise) const override;
+  void generate_dynamics(const NavSolution&, double, double, bool split_noise, DiscreteDynamics& out) const override;
+  bool has_nonlinear_dynamics() const override { return static_cast<bool>(propagate); }
+  void propagate_state(const NavSolution&, double, double, const Eigen::VectorXd& x_from,
+                       Eigen::VectorXd& x_to) const override {
+    x_to = propagate(x_from);
+  }
 };
 
-// z = H x + v, v ~ N(0, R), over the blocks `labels`; h_of_x = H x. The hook may tamper with
-// the model (wrong sizes, throws) to exercise the engine's checks.
+// z = H x + v, v ~ N(0, R), over the blocks `labels`; measurement function H x. The hooks may
+// tamper with the model or the measurement function's output (wrong sizes, throws) to exercise
+// the engine's checks.
 class LinearProcessor final : public MeasurementProcessor {
  public:
   LinearProcessor(std::vector<std::string> labels, Eigen::MatrixXd H, Eigen::MatrixXd R,
@@ -79,12 +89,16 @@ class LinearProcessor final : public MeasurementProcessor {
       : labels_(std::move(labels)), H_(std::move(H)), R_(std::move(R)), with_h_of_x_(with_h_of_x) {}
   void configure(const ConfigNode&) override {}
   std::vector<std::string> block_labels() const override { return labels_; }
-  std::optional<MeasurementModel> generate_model(const Measurement& measurement, const NavSolution&,
-                                                 const Eigen::VectorXd& x_touched) const override;
-  std::optional<Measurement> simulate(const NavSolution& truth, const Eigen::VectorXd& true_touched,
-                                      Rng& rng) const override;
+  bool generate_model(const Measurement& measurement, const NavSolution&, const Eigen::VectorXd& x_touched,
+                      MeasurementModel& model) const override;
+  bool has_measurement_function() const override { return with_h_of_x_; }
+  void measurement_function(const NavSolution&, const Eigen::VectorXd&, const Eigen::VectorXd& x,
+                            Eigen::VectorXd& h) const override;
+  bool simulate(const NavSolution& truth, const Eigen::VectorXd& true_touched, Rng& rng,
+                Measurement& out) const override;
 
   std::function<void(MeasurementModel&)> tamper;
+  std::function<void(Eigen::VectorXd&)> tamper_h;
   mutable Eigen::VectorXd last_x_touched;  // single-threaded tests only
 
  private:
@@ -101,10 +115,15 @@ class RangeProcessor final : public MeasurementProcessor {
       : block_(std::move(block)), beacons_(std::move(beacons)), sigma_m_(sigma_m) {}
   void configure(const ConfigNode&) override {}
   std::vector<std::string> block_labels() const override { return {block_}; }
-  std::optional<MeasurementModel> generate_model(const Measurement& measurement, const NavSolution&,
-                                                 const Eigen::VectorXd& x_touched) const override;
-  std::optional<Measurement> simulate(const NavSolution& truth, const Eigen::VectorXd& true_touched,
-                                      Rng& rng) const override;
+  bool generate_model(const Measurement& measurement, const NavSolution&, const Eigen::VectorXd& x_touched,
+                      MeasurementModel& model) const override;
+  bool has_measurement_function() const override { return true; }
+  void measurement_function(const NavSolution&, const Eigen::VectorXd&, const Eigen::VectorXd& x,
+                            Eigen::VectorXd& h) const override {
+    h = ranges(x);
+  }
+  bool simulate(const NavSolution& truth, const Eigen::VectorXd& true_touched, Rng& rng,
+                Measurement& out) const override;
   Eigen::VectorXd ranges(const Eigen::VectorXd& x) const;
 
  private:

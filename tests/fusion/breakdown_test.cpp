@@ -90,8 +90,10 @@ TEST(UkfBreakdown, IndefiniteCovarianceAndBadKappa) {
   fusion::Ukf ukf;
   ukf.configure(parse_config("{kappa: -5}"));
   ukf.add_block("blk", Eigen::Vector2d::Zero(), Eigen::Matrix2d::Identity());
-  DiscreteDynamics nonlinear{Eigen::Matrix2d::Identity(), Eigen::Matrix2d::Zero(), {},
-                             [](const Eigen::VectorXd& v) { return v; }};
+  struct Identity final : VectorFunction {
+    void evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& y) const override { y = x; }
+  } identity_map;
+  DiscreteDynamics nonlinear{Eigen::Matrix2d::Identity(), Eigen::Matrix2d::Zero(), {}, &identity_map};
   expect_breakdown([&] { ukf.propagate(nonlinear); }, "fusion.options.kappa");
 }
 
@@ -135,15 +137,13 @@ class FlawedStrategy final : public FusionStrategy {
     if (flaw == Flaw::nan_estimate) x_out(0) = std::nan("");
     if (flaw == Flaw::asymmetric) P_out(0, 1) += 1e-3;
   }
-  UpdateResult do_update(const MeasurementModel& m, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
-                         Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) override {
-    UpdateResult r;
+  void do_update(const MeasurementModel& m, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                 Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out, UpdateResult& r) override {
     r.S = m.H * P * m.H.transpose() + m.R;
     r.K = P * m.H.transpose() * r.S.inverse();
     if (flaw == Flaw::gain_shape) r.K.resize(1, 1);
     x_out = x;
     P_out = P;
-    return r;
   }
   std::unique_ptr<FusionStrategy> do_clone() const override { return std::make_unique<FlawedStrategy>(*this); }
 };

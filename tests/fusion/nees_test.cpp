@@ -7,6 +7,7 @@
 // which clusters the exits), so "every epoch" would be a criterion a correct filter fails by
 // chance; what must not happen is a systematic exit. The negative control (a filter told R/4)
 // shows the test bites: it is outside the band at almost every epoch.
+#include <pntfuse/value_calls.hpp>
 #include <pntfuse/runtime/engine.hpp>
 
 #include "ekf.hpp"
@@ -43,7 +44,7 @@ NeesResult run_nees(double filter_sigma_range, std::uint64_t seed) {
                                                   std::vector<std::pair<std::string, double>>{{"accel", 0.01}});
   auto truth_sensor = toy::make<toy::RangeProcessor>("ranges", "target", beacons, kSigmaRange);
   auto filter_sensor = toy::make<toy::RangeProcessor>("ranges", "target", beacons, filter_sigma_range);
-  const DiscreteDynamics model = cv->generate_dynamics(NavSolution{}, 0.0, kDt, false);
+  const DiscreteDynamics model = dynamics_of(*cv, NavSolution{}, 0.0, kDt, false);
   const Eigen::MatrixXd L_Qd = model.Qd.llt().matrixL();
   const Eigen::MatrixXd L_P0 = cv->initial_covariance().llt().matrixL();
   Eigen::VectorXd x0(kStates);
@@ -66,7 +67,7 @@ NeesResult run_nees(double filter_sigma_range, std::uint64_t seed) {
       NavSolution at;
       at.t_s = (k + 1) * kDt;
       engine.propagate(at, k * kDt, at.t_s);
-      engine.update(0, *truth_sensor->simulate(at, truth, rng), at);
+      engine.update(0, *simulated_by(*truth_sensor, at, truth, rng), at);
       const Eigen::VectorXd e = engine.strategy().estimate() - truth;
       nees_sum[k] += e.dot(engine.strategy().covariance().ldlt().solve(e));
     }

@@ -1,4 +1,5 @@
 // fogm: stationarity, autocorrelation e^{−|Δt|/τ}, exact discretization, configuration.
+#include <pntfuse/value_calls.hpp>
 #include "test_util.hpp"
 
 #include <pntfuse/discretize.hpp>
@@ -27,7 +28,7 @@ TEST(Fogm, StationaryVarianceStaysSigmaSquared) {
   Eigen::MatrixXd P = block->initial_covariance();
   EXPECT_DOUBLE_EQ(P(0, 0), 100.0);
   for (int k = 0; k < 5000; ++k) {
-    const DiscreteDynamics d = block->generate_dynamics(NavSolution{}, k * 1.0, k + 1.0, false);
+    const DiscreteDynamics d = dynamics_of(*block, NavSolution{}, k * 1.0, k + 1.0, false);
     P = d.Phi * P * d.Phi.transpose() + d.Qd;
   }
   EXPECT_NEAR(P(0, 0), 100.0, 1e-10);
@@ -35,14 +36,14 @@ TEST(Fogm, StationaryVarianceStaysSigmaSquared) {
 
 TEST(Fogm, PowersOfPhiFollowTheExponentialAutocorrelation) {
   const auto block = test::make_fogm("sigma: 2.0\ntau: 37.0\n");
-  const DiscreteDynamics d = block->generate_dynamics(NavSolution{}, 0.0, 0.5, false);
+  const DiscreteDynamics d = dynamics_of(*block, NavSolution{}, 0.0, 0.5, false);
   double phi_k = 1.0;
   for (int k = 1; k <= 400; ++k) {
     phi_k *= d.Phi(0, 0);
     EXPECT_NEAR(phi_k, std::exp(-k * 0.5 / 37.0), 1e-13) << k;
   }
   // Qd = σ²(1 − e^{−2Δt/τ}) agrees with the generic Van Loan discretization of F = −1/τ, Qc = 2σ²/τ.
-  const DiscreteDynamics exact = discretize(*block->continuous_model(NavSolution{}), 0.5, false);
+  const DiscreteDynamics exact = discretized(*block->continuous_model(NavSolution{}), 0.5, false);
   EXPECT_NEAR(d.Qd(0, 0), 4.0 * (1.0 - std::exp(-1.0 / 37.0)), 1e-15);
   EXPECT_NEAR(d.Qd(0, 0), exact.Qd(0, 0), 1e-13 * d.Qd(0, 0));
   EXPECT_NEAR(d.Phi(0, 0), exact.Phi(0, 0), 1e-15);
@@ -51,7 +52,7 @@ TEST(Fogm, PowersOfPhiFollowTheExponentialAutocorrelation) {
 TEST(Fogm, SimulatedSequenceHasTheModelAutocorrelation) {
   const double tau = 20.0, dt = 1.0;
   const auto block = test::make_fogm("sigma: 3.0\ntau: 20\n");
-  const DiscreteDynamics d = block->generate_dynamics(NavSolution{}, 0.0, dt, false);
+  const DiscreteDynamics d = dynamics_of(*block, NavSolution{}, 0.0, dt, false);
   const double phi = d.Phi(0, 0), q = std::sqrt(d.Qd(0, 0));
   std::mt19937_64 rng(7);
   std::normal_distribution<double> n01;
@@ -83,7 +84,7 @@ TEST(Fogm, VectorProcessAndSplits) {
   const auto terms = block->initial_covariance_terms();
   ASSERT_EQ(terms.size(), 1u);
   EXPECT_EQ(terms[0].source, "initial");
-  const DiscreteDynamics d = block->generate_dynamics(NavSolution{}, 0.0, 10.0, true);
+  const DiscreteDynamics d = dynamics_of(*block, NavSolution{}, 0.0, 10.0, true);
   ASSERT_EQ(d.Qd_terms.size(), 1u);
   EXPECT_EQ(d.Qd_terms[0].source, "drive");
   EXPECT_EQ(d.Qd_terms[0].Q, d.Qd);

@@ -11,6 +11,7 @@
 // 2Ω sin L couples north and east (Foucault: the Schuler oscillation's plane turns at Ω sin L ≈
 // 5.2e-5 rad/s, i.e. by 0.077 rad over 1500 s, a cos-factor of 0.997) and the tilt couples through
 // −[ω_ie×]ψ (effects ~(Ω t)²/6 ≈ 1e-3). Both stay well inside the 2 % tolerance over 1500 s.
+#include <pntfuse/value_calls.hpp>
 #include "test_util.hpp"
 
 #include <pntfuse/earth.hpp>
@@ -49,7 +50,7 @@ std::unique_ptr<Pinson15Ned> noise_free_block(const std::string& initial_sigma) 
 // 1σ of every state at t = 1, 2, …, steps s (Qd not added: error sources are P0 only).
 std::vector<Eigen::Matrix<double, 15, 1>> propagate_sigmas(const Pinson15Ned& block, int steps) {
   const NavSolution ref = stationary_reference();
-  const Matrix15d Phi = block.generate_dynamics(ref, 0.0, 1.0, false).Phi;
+  const Matrix15d Phi = dynamics_of(block, ref, 0.0, 1.0, false).Phi;
   Matrix15d P = block.initial_covariance();
   std::vector<Eigen::Matrix<double, 15, 1>> sigma;
   for (int k = 0; k < steps; ++k) {

@@ -1,6 +1,7 @@
 // Discretization of the Pinson-15 model: the block's fixed-size series (generate_dynamics)
 // against RK4 integration of Φ̇ = FΦ, Ṗ = FP + PFᵀ + Qc and against the generic exact
-// discretize() (30x30 Van Loan matrix exponential), at a dynamic reference.
+// discretized() (30x30 Van Loan matrix exponential), at a dynamic reference.
+#include <pntfuse/value_calls.hpp>
 #include "test_util.hpp"
 
 #include <pntfuse/discretize.hpp>
@@ -83,7 +84,7 @@ Rk4Result rk4(const ContinuousModel& model, double dt_s, double step_s) {
 TEST(Pinson15Discretize, SeriesMatchesFineRk4AtOneSecond) {
   const auto block = test::make_pinson("imu: hg1700\n");
   const NavSolution ref = dynamic_reference();
-  const DiscreteDynamics d = block->generate_dynamics(ref, 100.0, 101.0, true);
+  const DiscreteDynamics d = dynamics_of(*block, ref, 100.0, 101.0, true);
   const ContinuousModel model = *block->continuous_model(ref);
   const Rk4Result r = rk4(model, 1.0, 1e-3);
   const double e_phi = phi_error(d.Phi, r.Phi), e_qd = cov_error(d.Qd, r.Qd);
@@ -108,8 +109,8 @@ TEST(Pinson15Discretize, SeriesMatchesExactVanLoanExponential) {
   const NavSolution ref = dynamic_reference();
   const ContinuousModel model = *block->continuous_model(ref);
   for (double dt : {0.0, 0.01, 0.1, 1.0, 2.0, 5.0, 10.0}) {
-    const DiscreteDynamics d = block->generate_dynamics(ref, 0.0, dt, true);
-    const DiscreteDynamics exact = discretize(model, dt, true);
+    const DiscreteDynamics d = dynamics_of(*block, ref, 0.0, dt, true);
+    const DiscreteDynamics exact = discretized(model, dt, true);
     const double e_phi = normwise_error(d.Phi, exact.Phi);
     const double e_qd = dt > 0.0 ? normwise_error(d.Qd, exact.Qd) : d.Qd.cwiseAbs().maxCoeff();
     std::printf("[discretize] Δt = %5.2f s vs Van Loan expm (norm-wise): Φ %.3g, Qd %.3g\n", dt,
@@ -162,8 +163,8 @@ TEST(Pinson15Discretize, SeriesMatchExtendedPrecisionToRounding) {
     for (const NavSolution& ref : {dynamic_reference(), slow}) {
       const ContinuousModel model = *block->continuous_model(ref);
       for (double dt : {0.1, 1.0, 5.0, 10.0}) {
-        const DiscreteDynamics d = block->generate_dynamics(ref, 0.0, dt, true);
-        const DiscreteDynamics total = block->generate_dynamics(ref, 0.0, dt, false);
+        const DiscreteDynamics d = dynamics_of(*block, ref, 0.0, dt, true);
+        const DiscreteDynamics total = dynamics_of(*block, ref, 0.0, dt, false);
         MatrixL Phi, Qd, Qd_total = MatrixL::Zero();
         for (std::size_t s = 0; s < model.noise.size(); ++s) {
           series(model.F.cast<long double>(), model.noise[s].Q.cast<long double>(), dt, Phi, Qd);
@@ -179,7 +180,7 @@ TEST(Pinson15Discretize, SeriesMatchExtendedPrecisionToRounding) {
         EXPECT_LT(e_phi, 1e-14) << imu << " dt " << dt;
         EXPECT_LT(e_total, 1e-14) << imu << " dt " << dt;
         // The series, not the fallback, produced these (the exponential differs in the last bits).
-        EXPECT_NE(d.Phi, discretize(model, dt, false).Phi) << dt;
+        EXPECT_NE(d.Phi, discretized(model, dt, false).Phi) << dt;
       }
     }
   }
@@ -202,7 +203,7 @@ TEST(Pinson15Discretize, TimingReport) {
     const std::clock_t start = std::clock();
     for (int i = 0; i < calls; ++i) {
       moving.lat_rad = ref.lat_rad + 1e-7 * i;
-      const DiscreteDynamics d = block->generate_dynamics(moving, 0.0, 1.0, split);
+      const DiscreteDynamics d = dynamics_of(*block, moving, 0.0, 1.0, split);
       ASSERT_EQ(d.Phi.rows(), 15);
     }
     std::printf("[discretize] generate_dynamics (split_noise=%d): %.2f µs CPU per call\n", split,
@@ -210,8 +211,8 @@ TEST(Pinson15Discretize, TimingReport) {
   }
   const ContinuousModel model = *block->continuous_model(ref);
   const std::clock_t start = std::clock();
-  for (int i = 0; i < 100; ++i) ASSERT_EQ(discretize(model, 1.0, false).Phi.rows(), 15);
-  std::printf("[discretize] generic discretize() (Van Loan expm): %.2f µs CPU per call\n",
+  for (int i = 0; i < 100; ++i) ASSERT_EQ(discretized(model, 1.0, false).Phi.rows(), 15);
+  std::printf("[discretize] generic discretized() (Van Loan expm): %.2f µs CPU per call\n",
               cpu_us(start, 100));
 }
 #endif
@@ -219,8 +220,8 @@ TEST(Pinson15Discretize, TimingReport) {
 TEST(Pinson15Discretize, LongStepsFallBackToTheExactExponential) {
   const auto block = test::make_pinson("imu: hg9900\n");
   const NavSolution ref = dynamic_reference();
-  const DiscreteDynamics d = block->generate_dynamics(ref, 0.0, 600.0, false);
-  const DiscreteDynamics exact = discretize(*block->continuous_model(ref), 600.0, false);
+  const DiscreteDynamics d = dynamics_of(*block, ref, 0.0, 600.0, false);
+  const DiscreteDynamics exact = discretized(*block->continuous_model(ref), 600.0, false);
   // Beyond the series' step limit the block returns the exact exponential itself.
   EXPECT_EQ(d.Phi, exact.Phi);
   EXPECT_EQ(d.Qd, exact.Qd);
@@ -229,7 +230,7 @@ TEST(Pinson15Discretize, LongStepsFallBackToTheExactExponential) {
 TEST(Pinson15Discretize, NoiseTermsSumToQdAndInitialTermsToP0) {
   const auto block = test::make_pinson(
       "imu: hg1700\ninitial_sigma: {position: [1, 2, 3], velocity: 0.1, tilt: [1e-4, 2e-4, 3e-4]}\n");
-  const DiscreteDynamics d = block->generate_dynamics(dynamic_reference(), 0.0, 1.0, true);
+  const DiscreteDynamics d = dynamics_of(*block, dynamic_reference(), 0.0, 1.0, true);
   const std::vector<std::string> expected{"velocity_random_walk", "angle_random_walk",
                                           "accel_bias_drive", "gyro_bias_drive"};
   ASSERT_EQ(d.Qd_terms.size(), expected.size());
@@ -241,7 +242,7 @@ TEST(Pinson15Discretize, NoiseTermsSumToQdAndInitialTermsToP0) {
   EXPECT_LE((sum - d.Qd).cwiseAbs().maxCoeff(), 1e-15 * d.Qd.cwiseAbs().maxCoeff());
   // The total comes from its own (Van Loan) series, the split terms from the Φ terms: two
   // evaluations that agree to rounding.
-  const DiscreteDynamics unsplit = block->generate_dynamics(dynamic_reference(), 0.0, 1.0, false);
+  const DiscreteDynamics unsplit = dynamics_of(*block, dynamic_reference(), 0.0, 1.0, false);
   std::printf("[discretize] Σ split terms vs unsplit Qd: %.3g of √(Q_ii Q_jj)\n", cov_error(unsplit.Qd, d.Qd));
   EXPECT_LT(cov_error(unsplit.Qd, d.Qd), 1e-14);
   EXPECT_EQ(unsplit.Phi, d.Phi);

@@ -2,6 +2,7 @@
 // a small initial error, mechanized with an error-free IMU along a dynamic trajectory, must
 // evolve as the block's Φ chain predicts, δx(t_k+1) = Φ_k δx(t_k) with Φ_k about the truth at
 // mid-interval; and perturbed_state must produce exactly the requested initial error.
+#include <pntfuse/value_calls.hpp>
 #include "analytic_motion.hpp"
 
 #include <pinson15_ned.hpp>
@@ -71,7 +72,7 @@ TEST(PinsonConsistency, MechanizedErrorsFollowThePinsonTransitionMatrix) {
     InertialState est = perturbed_state(block, truth0, dx0);
     Eigen::VectorXd predicted = dx0;
     for (int k = 0; k < static_cast<int>(duration_s); ++k) {
-      const DiscreteDynamics dyn = block.generate_dynamics(motion.at(k + 0.5), k, k + 1.0, false);
+      const DiscreteDynamics dyn = dynamics_of(block, motion.at(k + 0.5), k, k + 1.0, false);
       predicted = dyn.Phi * predicted;
       est = run.advance(est, k + 1.0);
     }

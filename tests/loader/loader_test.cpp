@@ -1,6 +1,7 @@
 // Plugin loader: good test plugins of each kind load, configure and compute; each deliberately
 // broken plugin fails with one message naming the plugin and its file, through the loader API
 // and through the real `pntfuse validate` (exit 2, exactly one `error:` line, no crash or leak).
+#include <pntfuse/value_calls.hpp>
 #include "test_util.hpp"
 
 #include <pntfuse/runtime/plugin_loader.hpp>
@@ -99,11 +100,11 @@ TEST(PluginLoader, GoodPluginsOfEachKindLoadConfigureAndCompute) {
 
   // Closed form: P_aa(10 s) = e^{-2·10/50}·2² + 1²·(1 − e^{-2·10/50}); update with R = scale_R·0.5² = 1.
   filter->add_block("blk", Eigen::VectorXd::Zero(2), block->initial_covariance());
-  filter->propagate(block->generate_dynamics(NavSolution{}, 0.0, 10.0, false));
+  filter->propagate(dynamics_of(*block, NavSolution{}, 0.0, 10.0, false));
   const double decay = std::exp(-0.4);
   const double P_prior = decay * 4.0 + (1.0 - decay);
   EXPECT_NEAR(filter->covariance()(0, 0), P_prior, 1e-12);
-  const auto model = sensor->generate_model(Measurement{10.0, {}}, NavSolution{}, filter->estimate());
+  const auto model = model_of(*sensor, Measurement{10.0, {}}, NavSolution{}, filter->estimate());
   ASSERT_TRUE(model);
   filter->update(*model);
   EXPECT_NEAR(filter->covariance()(0, 0), P_prior * 1.0 / (P_prior + 1.0), 1e-12);

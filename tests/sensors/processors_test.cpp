@@ -1,12 +1,14 @@
-// Measurement processors: H against numerical derivatives of h_of_x and of h recomputed from a
+// Measurement processors: H against numerical derivatives of the measurement function and of h recomputed from a
 // corrected reference, independent constructions of the measurement from perturbed truths,
 // simulate() statistics, configuration errors.
+#include <pntfuse/value_calls.hpp>
 #include "altitude.hpp"
 #include "anomaly_map.hpp"
 #include "body_velocity.hpp"
 #include "magnetic_anomaly.hpp"
 #include "ned_velocity.hpp"
 #include "position.hpp"
+#include "map_support.hpp"
 #include "test_support.hpp"
 
 #include <pntfuse/earth.hpp>
@@ -51,23 +53,25 @@ Measurement covariance_mode(double t) {
 }
 
 // Checks the contract common to all processors at one reference and estimate; returns the
-// relative H discrepancy against central differences of h_of_x.
+// relative H discrepancy against central differences of the measurement function.
 double check_model(const MeasurementProcessor& p, const NavSolution& ref, const Eigen::VectorXd& x,
                    const Eigen::VectorXd& steps, Rng& rng) {
-  const std::optional<Measurement> meas = p.simulate(ref, Eigen::VectorXd::Zero(x.size()), rng);
+  const std::optional<Measurement> meas = simulated_by(p, ref, Eigen::VectorXd::Zero(x.size()), rng);
   EXPECT_TRUE(meas);
-  const std::optional<MeasurementModel> model = p.generate_model(*meas, ref, x);
+  const std::optional<MeasurementModel> model = model_of(p, *meas, ref, x);
   EXPECT_TRUE(model);
   const Eigen::Index m = model->R.rows();
   EXPECT_EQ(model->H.rows(), m);
   EXPECT_EQ(model->H.cols(), x.size());
   EXPECT_EQ(model->z.size(), m);
-  EXPECT_NEAR((model->h - model->h_of_x(x)).norm(), 0.0, 1e-12 * (1.0 + model->h.norm()));
-  const Eigen::MatrixXd J = numerical_jacobian(model->h_of_x, x, steps);
+  EXPECT_TRUE(p.has_measurement_function());
+  const auto h_of_x = [&](const Eigen::VectorXd& xi) { return h_of(p, ref, x, xi); };
+  EXPECT_NEAR((model->h - h_of_x(x)).norm(), 0.0, 1e-12 * (1.0 + model->h.norm()));
+  const Eigen::MatrixXd J = numerical_jacobian(h_of_x, x, steps);
   const double d = discrepancy(model->H, J);
   EXPECT_LT(d, 1e-6) << "H\n" << model->H << "\nnumerical\n" << J;
   // Covariance mode: same H and R, no z/h.
-  const std::optional<MeasurementModel> cov = p.generate_model(covariance_mode(ref.t_s), ref, x);
+  const std::optional<MeasurementModel> cov = model_of(p, covariance_mode(ref.t_s), ref, x);
   EXPECT_TRUE(cov);
   EXPECT_EQ(cov->z.size(), 0);
   EXPECT_EQ(cov->h.size(), 0);
@@ -80,10 +84,10 @@ double check_model(const MeasurementProcessor& p, const NavSolution& ref, const 
 // and H equals the numerical derivative of x ↦ h(corrected(ref, x), 0).
 double check_against_corrected_reference(const MeasurementProcessor& p, const NavSolution& ref,
                                          const Eigen::VectorXd& x, Rng& rng) {
-  const Measurement meas = *p.simulate(ref, Eigen::VectorXd::Zero(x.size()), rng);
-  const MeasurementModel model = *p.generate_model(meas, ref, x);
+  const Measurement meas = *simulated_by(p, ref, Eigen::VectorXd::Zero(x.size()), rng);
+  const MeasurementModel model = *model_of(p, meas, ref, x);
   const auto h_corrected = [&](const Eigen::VectorXd& xi) -> Eigen::VectorXd {
-    return p.generate_model(meas, corrected(ref, xi), Eigen::VectorXd::Zero(xi.size()))->h;
+    return model_of(p, meas, corrected(ref, xi), Eigen::VectorXd::Zero(xi.size()))->h;
   };
   const double scale = 1.0 + model.h.norm();
   EXPECT_NEAR((h_corrected(x) - model.h).norm(), 0.0, 1e-9 * scale);
@@ -134,9 +138,9 @@ TEST(Processors, PositionInnovationIndependentOfReference) {
     const NavSolution ref = random_reference(rng);
     Eigen::VectorXd x = random_ins_error(rng);
     x.head<3>() *= 0.05;  // ~5 m: chart curvature terms ~|δp|²/R ≈ 4e-6 m
-    const Measurement meas = *gps.simulate(ref, Eigen::VectorXd::Zero(15), rng);
-    const MeasurementModel a = *gps.generate_model(meas, ref, x);
-    const MeasurementModel b = *gps.generate_model(meas, corrected(ref, x), Eigen::VectorXd::Zero(15));
+    const Measurement meas = *simulated_by(gps, ref, Eigen::VectorXd::Zero(15), rng);
+    const MeasurementModel a = *model_of(gps, meas, ref, x);
+    const MeasurementModel b = *model_of(gps, meas, corrected(ref, x), Eigen::VectorXd::Zero(15));
     EXPECT_NEAR(((a.z - a.h) - (b.z - b.h)).norm(), 0.0, 2e-5);
   }
 }
@@ -178,22 +182,23 @@ TEST(Processors, IndependentTruthPerturbation) {
     const Eigen::Vector3d omega_eb_b = truth.omega_ib_b - C_n_b * earth::omega_ie_n(truth.lat_rad);
     const Eigen::Vector3d u_b = C_n_b * truth.v_ned + omega_eb_b.cross(l_b);
     const Eigen::Vector3d z_lidar(u_b.y(), -u_b.x(), u_b.z());
-    const MeasurementModel m = *lidar.generate_model(covariance_mode(0), ind, Eigen::VectorXd::Zero(15));
+    const MeasurementModel m = *model_of(lidar, covariance_mode(0), ind, Eigen::VectorXd::Zero(15));
     // h_of_x at the true error: exact up to the dropped latitude dependence of ω_ie in the
     // lever-arm term, |ω_ie| |Δlat| |l| = 7.3e-5 · 2e-5 · 2.3 ≈ 3.4e-9 m/s.
-    EXPECT_NEAR((m.h_of_x(x) - z_lidar).norm(), 0.0, 1.2 * 7.3e-5 * 2e-5 * l_b.norm());
-    const Eigen::Vector3d dz = z_lidar - m.h_of_x(Eigen::VectorXd::Zero(15));
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(15);
+    EXPECT_NEAR((h_of(lidar, ind, zero, x) - z_lidar).norm(), 0.0, 1.2 * 7.3e-5 * 2e-5 * l_b.norm());
+    const Eigen::Vector3d dz = z_lidar - h_of(lidar, ind, zero, zero);
     const Eigen::Vector3d linear = m.H * x;
     EXPECT_LT((dz - linear).norm(), 2e-3 * linear.norm()) << dz.transpose() << " vs " << linear.transpose();
 
     // Barometer: x_pos_d = −(ĥ − h) so h(x) recovers the true height exactly.
-    const MeasurementModel b = *baro.generate_model(covariance_mode(0), ind, Eigen::VectorXd::Zero(15));
-    EXPECT_NEAR(b.h_of_x(x)[0], truth.alt_m, 1e-9);
+    const MeasurementModel b = *model_of(baro, covariance_mode(0), ind, Eigen::VectorXd::Zero(15));
+    EXPECT_NEAR(h_of(baro, ind, zero, x)[0], truth.alt_m, 1e-9);
     EXPECT_NEAR(x[2], -7.0, 1e-12);
     EXPECT_EQ(b.H(0, 2), 1.0);
     // NED velocity.
-    const MeasurementModel v = *vel.generate_model(covariance_mode(0), ind, Eigen::VectorXd::Zero(15));
-    EXPECT_NEAR((v.h_of_x(x) - truth.v_ned).norm(), 0.0, 1e-12);
+    const MeasurementModel v = *model_of(vel, covariance_mode(0), ind, Eigen::VectorXd::Zero(15));
+    EXPECT_NEAR((h_of(vel, ind, zero, x) - truth.v_ned).norm(), 0.0, 1e-12);
   }
 }
 
@@ -217,12 +222,12 @@ TEST(Processors, PositionRecoversTruthAntenna) {
     x.segment<3>(6) = psi;
     Measurement meas;
     meas.z = Eigen::Vector3d(truth.lat_rad, truth.lon_rad, truth.alt_m + 3.0);  // level: l_n = (0, 0, −3)
-    const MeasurementModel m = *gps.generate_model(meas, ind, x);
+    const MeasurementModel m = *model_of(gps, meas, ind, x);
     // Charts at the truth and at the indicated position differ at second order, ~|δp|²/R.
     EXPECT_NEAR((m.z - m.h).norm(), 0.0, 4.0 * x.head<3>().squaredNorm() / 6.3e6);
     // A tilt ψ_n about north moves a 3 m up-pointing antenna 3 ψ_n east (ψ × l_n), and ψ_e
     // moves it 3 ψ_e north... with the opposite sign: l_n = (0, 0, −3), ψ × l_n = (−3ψ_e, 3ψ_n, 0).
-    const MeasurementModel m0 = *gps.generate_model(meas, truth, Eigen::VectorXd::Zero(15));
+    const MeasurementModel m0 = *model_of(gps, meas, truth, Eigen::VectorXd::Zero(15));
     EXPECT_NEAR(m0.H(1, 6), 3.0, 1e-12);
     EXPECT_NEAR(m0.H(0, 7), -3.0, 1e-12);
     EXPECT_EQ(m0.H(0, 0), -1.0);
@@ -237,10 +242,10 @@ void check_statistics(const std::string& name, const MeasurementProcessor& p, co
   const int m = static_cast<int>(sigma.size());
   Eigen::VectorXd sum = Eigen::VectorXd::Zero(m), sum_sq = Eigen::VectorXd::Zero(m);
   for (int i = 0; i < N; ++i) {
-    const Measurement meas = *p.simulate(truth, true_touched, rng);
+    const Measurement meas = *simulated_by(p, truth, true_touched, rng);
     Eigen::VectorXd x = true_touched;
     x.head(15).setZero();  // the truth has no INS error
-    const MeasurementModel model = *p.generate_model(meas, truth, x);
+    const MeasurementModel model = *model_of(p, meas, truth, x);
     const Eigen::VectorXd r = model.z - model.h;
     sum += r;
     sum_sq += r.cwiseProduct(r);
@@ -273,42 +278,6 @@ TEST(Processors, SimulateStatistics) {
   check_statistics("body_velocity", lidar, truth, zero, Eigen::Vector3d(0.03, 0.04, 0.05));
 }
 
-// A smooth synthetic map (value in nT) around 45°N 75°W written to a scratch file.
-std::filesystem::path write_smooth_map(const ScratchDir& dir, double gn_nT_per_m = 0.0, double ge_nT_per_m = 0.0) {
-  anomaly::Grid g;
-  g.ncols = 120;
-  g.nrows = 100;
-  g.cellsize_deg = 0.002;
-  g.ll_is_center = true;
-  g.x_ll_deg = -75.12;
-  g.y_ll_deg = 44.9;
-  g.nodata_value = -99999.0;
-  g.values_nT.resize(static_cast<std::size_t>(g.ncols) * g.nrows);
-  const double lat0 = 45.0 * M_PI / 180.0;
-  const double m_per_deg_n = (earth::meridian_radius_m(lat0) + 300.0) * M_PI / 180.0;
-  const double m_per_deg_e = (earth::transverse_radius_m(lat0) + 300.0) * std::cos(lat0) * M_PI / 180.0;
-  for (int r = 0; r < g.nrows; ++r)
-    for (int c = 0; c < g.ncols; ++c) {
-      const double n_m = (g.lat_of_row_deg(r) - 45.0) * m_per_deg_n, e_m = (g.lon_of_col_deg(c) + 75.0) * m_per_deg_e;
-      g.at(r, c) = gn_nT_per_m * n_m + ge_nT_per_m * e_m +
-                   (gn_nT_per_m == 0.0 && ge_nT_per_m == 0.0
-                        ? 300.0 * std::sin(n_m / 3000.0) * std::cos(e_m / 4500.0) + 80.0 * std::sin(e_m / 1700.0)
-                        : 0.0);
-    }
-  g.at(10, 10) = std::nan("");  // one NODATA cell (row 10 counted from the north)
-  const std::filesystem::path file = dir / "smooth.asc";
-  anomaly::write_esri_ascii(g, file);
-  return file;
-}
-
-NavSolution on_map_reference(std::mt19937_64& rng) {
-  NavSolution s = random_reference(rng);
-  s.lat_rad = uniform(rng, 44.96, 45.04) * M_PI / 180.0;
-  s.lon_rad = uniform(rng, -75.06, -74.94) * M_PI / 180.0;
-  s.alt_m = 300.0;
-  return s;
-}
-
 TEST(MagneticAnomaly, JacobianMatchesCentralDifferences) {
   ScratchDir dir;
   const std::filesystem::path map = write_smooth_map(dir);
@@ -324,11 +293,12 @@ TEST(MagneticAnomaly, JacobianMatchesCentralDifferences) {
       const NavSolution ref = on_map_reference(rng);
       Eigen::VectorXd x(16);
       x << random_ins_error(rng), uniform(rng, -20, 20);
-      const std::optional<MeasurementModel> model = mag.generate_model(covariance_mode(0), ref, x);
+      const std::optional<MeasurementModel> model = model_of(mag, covariance_mode(0), ref, x);
       ASSERT_TRUE(model);
       // Bilinear is only piecewise smooth: keep the stencil inside one cell.
       if (std::string(method) == "bilinear") steps.head<2>().setConstant(1e-4);
-      const Eigen::MatrixXd J = numerical_jacobian(model->h_of_x, x, steps);
+      const Eigen::MatrixXd J =
+          numerical_jacobian([&](const Eigen::VectorXd& xi) { return h_of(mag, ref, x, xi); }, x, steps);
       worst = std::max(worst, discrepancy(model->H, J));
       EXPECT_LT(discrepancy(model->H, J), 1e-6) << model->H << "\n" << J;
       EXPECT_EQ(model->H(0, 15), 1.0);
@@ -338,11 +308,11 @@ TEST(MagneticAnomaly, JacobianMatchesCentralDifferences) {
         x0[15] = xi[15];
         Measurement meas;
         meas.z = Eigen::VectorXd::Zero(1);
-        return mag.generate_model(meas, corrected(ref, xi.head(15)), x0)->h;
+        return model_of(mag, meas, corrected(ref, xi.head(15)), x0)->h;
       };
       Measurement meas;
       meas.z = Eigen::VectorXd::Zero(1);
-      EXPECT_NEAR(h_corrected(x)[0], mag.generate_model(meas, ref, x)->h[0], 1e-9);
+      EXPECT_NEAR(h_corrected(x)[0], model_of(mag, meas, ref, x)->h[0], 1e-9);
       const Eigen::MatrixXd Jc = numerical_jacobian(h_corrected, x, steps);
       worst_corrected = std::max(worst_corrected, discrepancy(model->H, Jc));
       EXPECT_LT(discrepancy(model->H, Jc), 1e-6);
@@ -364,7 +334,7 @@ TEST(MagneticAnomaly, PlanarMapGivesGradientWithConventionSign) {
   std::mt19937_64 rng(17);
   for (int trial = 0; trial < 20; ++trial) {
     const NavSolution ref = on_map_reference(rng);
-    const MeasurementModel m = *mag.generate_model(covariance_mode(0), ref, Eigen::VectorXd::Zero(15));
+    const MeasurementModel m = *model_of(mag, covariance_mode(0), ref, Eigen::VectorXd::Zero(15));
     // The map is planar in lat/lon: gn, ge are per metre at 45°N; at the reference latitude a
     // degree has (R_N + h), (R_E + h) cos L metres.
     const double lat0 = 45.0 * M_PI / 180.0;
@@ -379,7 +349,8 @@ TEST(MagneticAnomaly, PlanarMapGivesGradientWithConventionSign) {
     Eigen::VectorXd x = Eigen::VectorXd::Zero(15);
     x[0] = 500.0;
     x[1] = 200.0;
-    EXPECT_NEAR(m.h_of_x(x)[0] - m.h_of_x(Eigen::VectorXd::Zero(15))[0], -gn_ref * 500.0 - ge_ref * 200.0, 1e-9);
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(15);
+    EXPECT_NEAR(h_of(mag, ref, zero, x)[0] - h_of(mag, ref, zero, zero)[0], -gn_ref * 500.0 - ge_ref * 200.0, 1e-9);
   }
 }
 
@@ -393,20 +364,20 @@ TEST(MagneticAnomaly, OffMapAndNodataAreSkipped) {
   s.alt_m = 300.0;
   s.lat_rad = 46.0 * M_PI / 180.0;  // north of the map
   s.lon_rad = -75.0 * M_PI / 180.0;
-  EXPECT_FALSE(mag.generate_model(covariance_mode(0), s, Eigen::VectorXd::Zero(16)));
-  EXPECT_FALSE(mag.simulate(s, Eigen::VectorXd::Zero(16), rng));
+  EXPECT_FALSE(model_of(mag, covariance_mode(0), s, Eigen::VectorXd::Zero(16)));
+  EXPECT_FALSE(simulated_by(mag, s, Eigen::VectorXd::Zero(16), rng));
   // Row 10, column 10 is NODATA: its centre, and an estimate pointing there from on-map.
   const anomaly::Grid grid = anomaly::read_esri_ascii(map);
   s.lat_rad = (grid.lat_of_row_deg(10) + 0.0003) * M_PI / 180.0;
   s.lon_rad = (grid.lon_of_col_deg(10) - 0.0004) * M_PI / 180.0;
-  EXPECT_FALSE(mag.generate_model(covariance_mode(0), s, Eigen::VectorXd::Zero(16)));
-  EXPECT_FALSE(mag.simulate(s, Eigen::VectorXd::Zero(16), rng));
+  EXPECT_FALSE(model_of(mag, covariance_mode(0), s, Eigen::VectorXd::Zero(16)));
+  EXPECT_FALSE(simulated_by(mag, s, Eigen::VectorXd::Zero(16), rng));
   s.lon_rad = (grid.lon_of_col_deg(20)) * M_PI / 180.0;  // 10 cells east: fine
-  EXPECT_TRUE(mag.generate_model(covariance_mode(0), s, Eigen::VectorXd::Zero(16)));
-  ASSERT_TRUE(mag.simulate(s, Eigen::VectorXd::Zero(16), rng));
+  EXPECT_TRUE(model_of(mag, covariance_mode(0), s, Eigen::VectorXd::Zero(16)));
+  ASSERT_TRUE(simulated_by(mag, s, Eigen::VectorXd::Zero(16), rng));
   Eigen::VectorXd x = Eigen::VectorXd::Zero(16);
   x[1] = 10 * 0.002 * M_PI / 180.0 * 6.4e6 * std::cos(s.lat_rad);  // estimate: truth 10 cells west
-  EXPECT_FALSE(mag.generate_model(covariance_mode(0), s, x));
+  EXPECT_FALSE(model_of(mag, covariance_mode(0), s, x));
 }
 
 TEST(MagneticAnomaly, SimulateStatisticsIncludeBias) {

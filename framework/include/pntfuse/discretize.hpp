@@ -6,8 +6,8 @@
 namespace pntfuse {
 
 // Φ = e^{F Δt}, Qd = ∫₀^Δt e^{F s} Qc e^{Fᵀ s} ds (Van Loan 1978), per noise term when
-// split_noise is set (Qd_terms in the order of model.noise, Σ == Qd).
-PNTFUSE_SDK_API DiscreteDynamics discretize(const ContinuousModel& model, double dt_s,
-                                            bool split_noise);
+// split_noise is set (Qd_terms in the order of model.noise, Σ == Qd), written into `out`.
+PNTFUSE_SDK_API void discretize(const ContinuousModel& model, double dt_s, bool split_noise,
+                                DiscreteDynamics& out);
 
 }  // namespace pntfuse

@@ -40,8 +40,14 @@ class PNTFUSE_SDK_API FusionStrategy : public Plugin {
   // Time update with the joint model (Φ, Qd N x N; propagate, when set, maps N → N).
   void propagate(const DiscreteDynamics& joint);
   // Measurement update; joint.H is m x N, R m x m, z and h m or (covariance mode) empty, in which
-  // case only P changes. Returns the gain and innovation statistics.
-  UpdateResult update(const MeasurementModel& joint);
+  // case only P changes. Writes the gain and innovation statistics into `out` (a workspace the
+  // caller keeps per measurement size: same-size updates then allocate nothing).
+  void update(const MeasurementModel& joint, UpdateResult& out);
+  UpdateResult update(const MeasurementModel& joint) {
+    UpdateResult out;
+    update(joint, out);
+    return out;
+  }
 
   // A configured copy (context and options) with no blocks: each Monte Carlo run filters with
   // its own clone of the configured strategy. Called concurrently on one instance.
@@ -58,11 +64,10 @@ class PNTFUSE_SDK_API FusionStrategy : public Plugin {
   virtual void do_propagate(const DiscreteDynamics& joint, const Eigen::VectorXd& x,
                             const Eigen::MatrixXd& P, Eigen::VectorXd& x_out,
                             Eigen::MatrixXd& P_out) = 0;
-  // Same for an update; x_out is read only when joint.z is not empty. Returns K (N x m), S (m x m)
-  // and, with z, the innovation (m).
-  virtual UpdateResult do_update(const MeasurementModel& joint, const Eigen::VectorXd& x,
-                                 const Eigen::MatrixXd& P, Eigen::VectorXd& x_out,
-                                 Eigen::MatrixXd& P_out) = 0;
+  // Same for an update; x_out is read only when joint.z is not empty. Writes K (N x m), S (m x m)
+  // and, with z, the innovation (m; else empty) into `out` (the caller's workspace).
+  virtual void do_update(const MeasurementModel& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                         Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out, UpdateResult& out) = 0;
   // A new instance of the concrete class with this one's configuration, normally
   // `return std::make_unique<MyFilter>(*this);` (the base's copy leaves the state out).
   virtual std::unique_ptr<FusionStrategy> do_clone() const = 0;
@@ -72,6 +77,7 @@ class PNTFUSE_SDK_API FusionStrategy : public Plugin {
 
   Eigen::VectorXd x_, x_out_;  // N
   Eigen::MatrixXd P_, P_out_;  // N x N
+  double P_max_abs_ = 0.0;     // max |P_ij|: the rounding scale of the next strategy's products
   std::vector<std::string> labels_;
   std::vector<int> sizes_;
 };

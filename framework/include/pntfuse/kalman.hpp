@@ -21,9 +21,15 @@ PNTFUSE_SDK_API void symmetrize(Eigen::MatrixXd& M);
 // rounding of the products that built it (`scale`: the size of their terms, when larger than M).
 PNTFUSE_SDK_API bool is_symmetric(const Eigen::MatrixXd& M, double rel_tol = 1e-9, double scale = 0.0);
 
-// Cholesky factor of the innovation covariance S (m x m); throws when S has non-finite entries
-// or is not positive definite (naming its smallest eigenvalue).
-PNTFUSE_SDK_API Eigen::LLT<Eigen::MatrixXd> factor_innovation(const Eigen::MatrixXd& S);
+// Cholesky factor of the innovation covariance S (m x m) into `llt` (reused: a same-size S
+// allocates nothing); throws when S has non-finite entries or is not positive definite (naming
+// its smallest eigenvalue).
+PNTFUSE_SDK_API void factor_innovation(const Eigen::MatrixXd& S, Eigen::LLT<Eigen::MatrixXd>& llt);
+
+// K = P_xz S⁻¹ (N x m) from the factor of S (m x m, symmetric) and P_xz (N x m); Kt (m x N) is
+// scratch.
+PNTFUSE_SDK_API void solve_gain(const Eigen::LLT<Eigen::MatrixXd>& llt, const Eigen::MatrixXd& P_xz,
+                                Eigen::MatrixXd& Kt, Eigen::MatrixXd& K);
 
 // The estimate step of an update with gain out.K (N x m): when the model has a measurement,
 // out.innovation = z − predicted (m) and x_out = x + K·innovation; in covariance mode (z empty)

@@ -1,7 +1,7 @@
 #pragma once
 // Helpers every measurement processor needs: locating the error states it touches by name among
 // the blocks of its PluginContext, gathering and scattering them, Gaussian noise for simulate(),
-// and completing a model from its nonlinear h(x).
+// and completing a model from its nonlinear h(x). None of them allocates per call.
 //
 // Corrected reference: with δx = indicated − true, the state implied by the reference and an
 // error estimate x is position p − δp (NED metres; earth::offset_position(reference, −δp)),
@@ -9,11 +9,10 @@
 // consistent with ψ = −log(Ĉ Cᵀ)), body rate ω̂_ib^b + δb_g.
 #include <pntfuse/config.hpp>
 #include <pntfuse/export.hpp>
-#include <pntfuse/plugin.hpp>
+#include <pntfuse/measurement_processor.hpp>
 #include <pntfuse/types.hpp>
 
 #include <array>
-#include <functional>
 #include <string>
 
 namespace pntfuse {
@@ -51,19 +50,24 @@ PNTFUSE_SDK_API NamedState resolve_named_block(const ConfigNode& config, const s
 // The three entries of x at `index` (zero where index is -1).
 PNTFUSE_SDK_API Eigen::Vector3d gather(const Eigen::VectorXd& x, const Index3& index);
 // Adds a 3-column block J (rows x 3) into H at rows row0.., columns `index` (skips absent ones).
-PNTFUSE_SDK_API void scatter_columns(Eigen::MatrixXd& H, int row0, const Index3& index,
-                                     const Eigen::MatrixXd& J);
+template <typename Derived>
+void scatter_columns(Eigen::MatrixXd& H, int row0, const Index3& index, const Eigen::MatrixBase<Derived>& J) {
+  for (int i = 0; i < 3; ++i)
+    if (index[i] >= 0) H.block(row0, index[i], J.rows(), 1) += J.col(i);
+}
 
 // Optional 3-vector key (e.g. lever_arm_b), zero when absent.
 PNTFUSE_SDK_API Eigen::Vector3d optional_vector3(const ConfigNode& config, const std::string& key);
 
-// Independent N(0, σ_i²) draws, one per entry of sigma.
-PNTFUSE_SDK_API Eigen::VectorXd gaussian_noise(const Eigen::VectorXd& sigma, Rng& rng);
+// z_i += σ_i n_i with independent n_i ~ N(0, 1), one per entry of sigma (z the same size).
+PNTFUSE_SDK_API void add_gaussian_noise(const Eigen::Ref<const Eigen::VectorXd>& sigma, Rng& rng,
+                                        Eigen::Ref<Eigen::VectorXd> z);
 
-// Completes a model whose z is the measurement as received: when it has one (not covariance
-// mode), z = measurement.z and h = h_of_x(x̂); h_of_x is kept for sigma-point strategies.
-PNTFUSE_SDK_API MeasurementModel with_measurement(
-    MeasurementModel model, const Measurement& measurement, const Eigen::VectorXd& x_touched,
-    std::function<Eigen::VectorXd(const Eigen::VectorXd&)> h_of_x);
+// Completes a model whose z is the measurement as received: with a measurement (not covariance
+// mode) z = measurement.z and h = processor.measurement_function(reference, x̂, x̂); without one,
+// z and h empty.
+PNTFUSE_SDK_API void set_measurement(const MeasurementProcessor& processor, const Measurement& measurement,
+                                     const NavSolution& reference, const Eigen::VectorXd& x_touched,
+                                     MeasurementModel& model);
 
 }  // namespace pntfuse

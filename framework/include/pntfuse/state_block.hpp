@@ -57,10 +57,17 @@ class PNTFUSE_SDK_API StateBlock : public Plugin {
   // generate_dynamics and by the conformance kit).
   virtual std::optional<ContinuousModel> continuous_model(const NavSolution& reference) const;
 
-  // Discrete model from t_from to t_to about `reference`. `split_noise` asks for Qd_terms.
+  // Discrete model from t_from to t_to about `reference`, written into `out` (the host's
+  // workspace, see DiscreteDynamics). `split_noise` asks for Qd_terms (else leave them alone).
   // Default: exact discretization of continuous_model() (see discretize.hpp).
-  virtual DiscreteDynamics generate_dynamics(const NavSolution& reference, double t_from_s,
-                                             double t_to_s, bool split_noise) const;
+  virtual void generate_dynamics(const NavSolution& reference, double t_from_s, double t_to_s,
+                                 bool split_noise, DiscreteDynamics& out) const;
+  // Blocks whose state propagates nonlinearly say so here (asked once, at start) and implement
+  // propagate_state(): x_to = f(x_from) over the interval of the last generate_dynamics() about
+  // `reference`, x_from and x_to of num_states() entries; Φ stays the Jacobian of f for P.
+  virtual bool has_nonlinear_dynamics() const { return false; }
+  virtual void propagate_state(const NavSolution& reference, double t_from_s, double t_to_s,
+                               const Eigen::VectorXd& x_from, Eigen::VectorXd& x_to) const;
 
   // Non-null for blocks modelling INS errors. Blocks without it model physical random processes
   // (sensor biases, clock errors) whose truth Monte Carlo draws from P0 and propagates with Φ, Qd.

@@ -4,10 +4,11 @@
 // Error-state sign convention used throughout pntfuse (Titterton & Weston, 2nd ed., §12.3):
 //   δx = indicated (INS / estimate) − true.
 //   Tilt ψ (NED, rad) is defined by C_b^n(indicated) = (I − [ψ×]) C_b^n(true).
+#include <pntfuse/export.hpp>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include <functional>
 #include <random>
 #include <string>
 #include <vector>
@@ -41,13 +42,25 @@ struct ContinuousModel {
   std::vector<NoiseTerm> noise;  // spectral densities, each n x n
 };
 
+// y = f(x), written into y (resized by the callee only when its size differs). The engine hands
+// strategies its nonlinear joint functions in this form: no allocation, no type erasure per call.
+class PNTFUSE_SDK_API VectorFunction {
+ public:
+  virtual ~VectorFunction();
+  virtual void evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& y) const = 0;
+};
+
 // x(t_to) = Φ x(t_from) + w_d, E[w_d w_dᵀ] = Qd.
+// A block's generate_dynamics() writes into the host's workspace: Phi and Qd arrive n x n (the
+// previous interval's values, to be overwritten), Qd_terms with the previous call's entries, so
+// assigning same-size values allocates nothing.
 struct DiscreteDynamics {
   Eigen::MatrixXd Phi;                // n x n
   Eigen::MatrixXd Qd;                 // n x n
   std::vector<NoiseTerm> Qd_terms;    // per-source split of Qd (Σ Q == Qd); filled only when requested
-  // Optional nonlinear propagation of the block's state; when empty, x ↦ Φ x.
-  std::function<Eigen::VectorXd(const Eigen::VectorXd&)> propagate;
+  // Joint models only (set by the engine when a block has nonlinear dynamics): x ↦ f(x) over the
+  // whole state; null means x ↦ Φ x. Blocks leave it null.
+  const VectorFunction* propagate = nullptr;
 };
 
 // A sensor measurement at time t_s. In covariance mode z is empty (no mean is carried).
@@ -57,15 +70,17 @@ struct Measurement {
 };
 
 // Linearized measurement model over the blocks a processor touches, concatenated in the
-// order of MeasurementProcessor::block_labels(). Innovation = z − h.
+// order of MeasurementProcessor::block_labels(). Innovation = z − h. generate_model() writes
+// into the host's per-processor workspace, which holds that processor's previous model.
 struct MeasurementModel {
   Eigen::VectorXd z;   // m; empty in covariance mode
   Eigen::VectorXd h;   // m; predicted measurement at the reference corrected by the estimate; empty in covariance mode
   Eigen::MatrixXd H;   // m x n_touched, ∂h/∂x at the estimate
   Eigen::MatrixXd R;   // m x m, measurement noise covariance
-  // Optional nonlinear h over the touched states (n_touched → m), for sigma-point strategies.
-  // When empty, strategies use h + H (x − x̂).
-  std::function<Eigen::VectorXd(const Eigen::VectorXd&)> h_of_x;
+  // Joint models only (set by the engine from MeasurementProcessor::measurement_function()):
+  // the nonlinear h over the whole state (N → m), for sigma-point strategies; null means
+  // h + H (x − x̂). Processors leave it null.
+  const VectorFunction* h_of_x = nullptr;
 };
 
 // Random source handed to simulate(). One stream per Monte Carlo run; never shared across threads.

@@ -1,4 +1,5 @@
 #include <pntfuse/testing/conformance.hpp>
+#include <pntfuse/value_calls.hpp>
 
 #include <pntfuse/runtime/plugin_loader.hpp>
 
@@ -9,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -237,7 +239,7 @@ void check_processor_probe(const MeasurementProcessor& processor, const Processo
   }
 
   Rng rng(checks.seed);
-  const std::optional<Measurement> measurement = processor.simulate(probe.truth, x_true, rng);
+  const std::optional<Measurement> measurement = simulated_by(processor, probe.truth, x_true, rng);
   if (!measurement) {
     ADD_FAILURE() << "simulate() returned no measurement at the probe";
     return;
@@ -248,8 +250,8 @@ void check_processor_probe(const MeasurementProcessor& processor, const Processo
   }
   const auto model_at = [&](const Measurement& meas, const NavSolution& reference,
                             const Eigen::VectorXd& x) {
-    std::optional<MeasurementModel> model = processor.generate_model(meas, reference, x);
-    if (!model) throw std::runtime_error("generate_model() returned std::nullopt");
+    std::optional<MeasurementModel> model = model_of(processor, meas, reference, x);
+    if (!model) throw std::runtime_error("generate_model() returned false (no model)");
     return *model;
   };
   MeasurementModel model;
@@ -289,12 +291,42 @@ void check_processor_probe(const MeasurementProcessor& processor, const Processo
   } catch (const std::exception& e) {
     ADD_FAILURE() << "near the probe estimate: " << e.what();
   }
-  if (model.h_of_x) {
-    const Eigen::VectorXd h = model.h_of_x(x_hat);
-    if (expect_size("h_of_x(x̂)", h, m, 1))
-      expect_near("h_of_x(x̂) against h", h, model.h, 1e-9);
-    expect_jacobian("central differences of h_of_x", model.H,
-                    central_jacobian(model.h_of_x, x_hat, step), checks);
+  if (processor.has_measurement_function()) {
+    try {
+      const Eigen::VectorXd h = h_of(processor, probe.truth, x_hat, x_hat);
+      if (expect_size("measurement_function(x̂)", h, m, 1))
+        expect_near("measurement_function(x̂) against h", h, model.h, 1e-9);
+      const auto h_of_x = [&](const Eigen::VectorXd& x) { return h_of(processor, probe.truth, x_hat, x); };
+      expect_jacobian("central differences of measurement_function", model.H, central_jacobian(h_of_x, x_hat, step),
+                      checks);
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "measurement_function near the probe estimate: " << e.what();
+    }
+  }
+
+  // The host hands generate_model() and simulate() a workspace holding an earlier result (of
+  // another size, or garbage): every entry must be written, as into a fresh one.
+  {
+    MeasurementModel reused;
+    reused.H = Eigen::MatrixXd::Constant(m, n, std::nan(""));
+    reused.R = Eigen::MatrixXd::Constant(m, m, std::nan(""));
+    reused.z = Eigen::VectorXd::Constant(m + 1, std::nan(""));
+    reused.h = Eigen::VectorXd::Constant(m + 1, std::nan(""));
+    if (!processor.generate_model(*measurement, probe.truth, x_hat, reused))
+      ADD_FAILURE() << "generate_model() into a used workspace returned false";
+    else if (reused.H != model.H || reused.R != model.R || reused.z != model.z || reused.h != model.h)
+      ADD_FAILURE() << "generate_model() into a workspace holding an earlier model differs from a fresh one "
+                       "(an entry left unwritten?)";
+    if (!processor.generate_model(Measurement{measurement->t_s, Eigen::VectorXd()}, probe.truth, x_hat, reused))
+      ADD_FAILURE() << "covariance-mode generate_model() into a used workspace returned false";
+    else if (reused.z.size() != 0 || reused.h.size() != 0)
+      ADD_FAILURE() << "covariance-mode generate_model() into a used workspace left z or h from the earlier model";
+    Rng rng_fresh(checks.seed + 1), rng_reused(checks.seed + 1);
+    Measurement fresh, used{-1.0, Eigen::VectorXd::Constant(m + 2, std::nan(""))};
+    const bool ok_fresh = processor.simulate(probe.truth, x_true, rng_fresh, fresh);
+    const bool ok_used = processor.simulate(probe.truth, x_true, rng_reused, used);
+    if (ok_fresh != ok_used || (ok_fresh && (fresh.z != used.z || fresh.t_s != used.t_s)))
+      ADD_FAILURE() << "simulate() into a workspace holding an earlier measurement differs from a fresh one";
   }
 
   // simulate() against R: innovations z − h of simulated measurements about the truth with the
@@ -305,7 +337,7 @@ void check_processor_probe(const MeasurementProcessor& processor, const Processo
   try {
     truth_model = model_at(*measurement, probe.truth, x_true);
     for (int k = 0; k < N; ++k) {
-      const std::optional<Measurement> z = processor.simulate(probe.truth, x_true, rng);
+      const std::optional<Measurement> z = simulated_by(processor, probe.truth, x_true, rng);
       if (!z) throw std::runtime_error("simulate() draw " + std::to_string(k) + " returned no measurement");
       const MeasurementModel draw = model_at(*z, probe.truth, x_true);
       if (draw.z.size() != m || draw.h.size() != m) throw std::runtime_error("a draw's model has a wrong size");
@@ -377,8 +409,7 @@ void check_processor_probe(const MeasurementProcessor& processor, const Processo
   for (MeasurementModel& out : concurrent)
     threads.emplace_back([&] {
       for (int k = 0; k < 20; ++k) {
-        const std::optional<MeasurementModel> mm =
-            processor.generate_model(*measurement, probe.truth, x_hat);
+        const std::optional<MeasurementModel> mm = model_of(processor, *measurement, probe.truth, x_hat);
         if (mm) out = *mm;
       }
     });
@@ -459,15 +490,29 @@ void check_state_block(const StateBlock& block, const BlockChecks& checks) {
     SCOPED_TRACE("reference " + std::to_string(k));
     const NavSolution& ref = checks.references[k];
     const double dt = checks.dt_s;
-    const DiscreteDynamics dyn = block.generate_dynamics(ref, ref.t_s, ref.t_s + dt, true);
+    const DiscreteDynamics dyn = dynamics_of(block, ref, ref.t_s, ref.t_s + dt, true);
     if (!expect_size("Phi", dyn.Phi, n, n) || !expect_size("Qd", dyn.Qd, n, n)) continue;
     expect_covariance("Qd", dyn.Qd, false);
     expect_covariance_near("sum of Qd_terms", sum_of(dyn.Qd_terms, n, "Qd_terms"), dyn.Qd, 1e-9);
     if (dyn.Qd_terms.empty() && max_abs(dyn.Qd) > 0)
       ADD_FAILURE() << "generate_dynamics(split_noise = true) returned no Qd_terms";
-    const DiscreteDynamics unsplit = block.generate_dynamics(ref, ref.t_s, ref.t_s + dt, false);
+    const DiscreteDynamics unsplit = dynamics_of(block, ref, ref.t_s, ref.t_s + dt, false);
     expect_near("Phi without split_noise", unsplit.Phi, dyn.Phi, 1e-12);
     expect_covariance_near("Qd without split_noise", unsplit.Qd, dyn.Qd, 1e-12);
+    // Into the host's workspace holding garbage of the right size: every entry must be written.
+    DiscreteDynamics reused;
+    reused.Phi = Eigen::MatrixXd::Constant(n, n, std::nan(""));
+    reused.Qd = Eigen::MatrixXd::Constant(n, n, std::nan(""));
+    reused.Qd_terms = dyn.Qd_terms;
+    for (NoiseTerm& term : reused.Qd_terms) term.Q.setConstant(std::nan(""));
+    block.generate_dynamics(ref, ref.t_s, ref.t_s + dt, true, reused);
+    if (reused.Phi != dyn.Phi || reused.Qd != dyn.Qd || reused.Qd_terms.size() != dyn.Qd_terms.size())
+      ADD_FAILURE() << "generate_dynamics() into a workspace holding an earlier model differs from a fresh one "
+                       "(an entry left unwritten?)";
+    else
+      for (std::size_t t = 0; t < dyn.Qd_terms.size(); ++t)
+        if (reused.Qd_terms[t].Q != dyn.Qd_terms[t].Q || reused.Qd_terms[t].source != dyn.Qd_terms[t].source)
+          ADD_FAILURE() << "generate_dynamics() into a used workspace: Qd term " << t << " differs from a fresh one";
 
     const std::optional<ContinuousModel> model = block.continuous_model(ref);
     if (!model) continue;

@@ -41,23 +41,26 @@ void TestSensor::configure(const ConfigNode& config) {
   // An unknown block is left for the host to report (it checks block_labels()).
 }
 
-std::optional<MeasurementModel> TestSensor::generate_model(const Measurement& measurement, const NavSolution&,
-                                                           const Eigen::VectorXd& x_touched) const {
-  MeasurementModel model;
-  model.H = Eigen::MatrixXd::Zero(1, size_);
+bool TestSensor::generate_model(const Measurement& measurement, const NavSolution&, const Eigen::VectorXd& x_touched,
+                                MeasurementModel& model) const {
+  model.H.setZero(1, size_);
   model.H(0, index_) = 1.0;
-  model.R = Eigen::MatrixXd::Constant(1, 1, sigma_ * sigma_);
+  model.R.setConstant(1, 1, sigma_ * sigma_);
+  model.z = measurement.z;
   if (measurement.z.size() > 0) {
-    model.z = measurement.z;
-    model.h = Eigen::VectorXd::Constant(1, x_touched(index_));
+    model.h.setConstant(1, x_touched(index_));
+  } else {
+    model.h.resize(0);
   }
-  return model;
+  return true;
 }
 
-std::optional<Measurement> TestSensor::simulate(const NavSolution& truth, const Eigen::VectorXd& true_touched,
-                                                Rng& rng) const {
+bool TestSensor::simulate(const NavSolution& truth, const Eigen::VectorXd& true_touched, Rng& rng,
+                          Measurement& out) const {
   std::normal_distribution<double> noise(0.0, sigma_);
-  return Measurement{truth.t_s, Eigen::VectorXd::Constant(1, true_touched(index_) + noise(rng))};
+  out.t_s = truth.t_s;
+  out.z.setConstant(1, true_touched(index_) + noise(rng));
+  return true;
 }
 
 void TestFilter::configure(const ConfigNode& config) { scale_R_ = config.positive("scale_R", 1.0); }
@@ -68,10 +71,9 @@ void TestFilter::do_propagate(const DiscreteDynamics& joint, const Eigen::Vector
   P_out = joint.Phi * P * joint.Phi.transpose() + joint.Qd;
 }
 
-UpdateResult TestFilter::do_update(const MeasurementModel& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
-                                   Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) {
+void TestFilter::do_update(const MeasurementModel& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                           Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out, UpdateResult& result) {
   const Eigen::MatrixXd R = scale_R_ * joint.R;
-  UpdateResult result;
   result.S = joint.H * P * joint.H.transpose() + R;
   result.K = P * joint.H.transpose() * result.S.inverse();
   if (joint.z.size() > 0) {
@@ -80,7 +82,6 @@ UpdateResult TestFilter::do_update(const MeasurementModel& joint, const Eigen::V
   }
   const Eigen::MatrixXd I_KH = Eigen::MatrixXd::Identity(P.rows(), P.cols()) - result.K * joint.H;
   P_out = I_KH * P * I_KH.transpose() + result.K * R * result.K.transpose();
-  return result;
 }
 
 }  // namespace pntfuse::test

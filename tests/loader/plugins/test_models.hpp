@@ -25,10 +25,10 @@ class TestSensor : public MeasurementProcessor {
  public:
   void configure(const ConfigNode& config) override;
   std::vector<std::string> block_labels() const override { return {block_}; }
-  std::optional<MeasurementModel> generate_model(const Measurement& measurement, const NavSolution& reference,
-                                                 const Eigen::VectorXd& x_touched) const override;
-  std::optional<Measurement> simulate(const NavSolution& truth, const Eigen::VectorXd& true_touched,
-                                      Rng& rng) const override;
+  bool generate_model(const Measurement& measurement, const NavSolution& reference,
+                      const Eigen::VectorXd& x_touched, MeasurementModel& model) const override;
+  bool simulate(const NavSolution& truth, const Eigen::VectorXd& true_touched, Rng& rng,
+                Measurement& out) const override;
 
  private:
   std::string block_;
@@ -47,8 +47,8 @@ class TestFilter : public FusionStrategy {
  private:
   void do_propagate(const DiscreteDynamics& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
                     Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) override;
-  UpdateResult do_update(const MeasurementModel& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
-                         Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) override;
+  void do_update(const MeasurementModel& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
+                 Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out, UpdateResult& result) override;
   std::unique_ptr<FusionStrategy> do_clone() const override { return std::make_unique<TestFilter>(*this); }
 
   double scale_R_ = 1.0;

@@ -31,56 +31,99 @@ bool is_qualified(const std::string& source, const std::string& label, const std
          source[label.size()] == '.' && source.compare(label.size() + 1, name.size(), name) == 0;
 }
 
-// Joint nonlinear propagation: each block's own function on its slice, Φ-slice for the others.
-struct JointPropagation {
-  const StateLayout* layout = nullptr;
-  const Eigen::MatrixXd* Phi = nullptr;  // joint Φ
-  std::vector<std::function<Eigen::VectorXd(const Eigen::VectorXd&)>> block_propagate;  // empty: Φ
+// Joint nonlinear propagation: each nonlinear block's propagate_state() on its slice, the Φ
+// slice for the others, about the interval of the current joint model.
+class JointPropagation final : public VectorFunction {
+ public:
+  JointPropagation(const StateLayout& layout, const std::vector<std::shared_ptr<const StateBlock>>& blocks,
+                   const Eigen::MatrixXd& Phi)
+      : layout_(layout), blocks_(blocks), Phi_(Phi), x_from_(blocks.size()), x_to_(blocks.size()) {
+    for (std::size_t b = 0; b < blocks.size(); ++b) {
+      const BlockSlice& s = layout.blocks()[b];
+      if (call_plugin(s.who, [&] { return blocks[b]->has_nonlinear_dynamics(); })) nonlinear_.push_back(b);
+      x_from_[b].resize(s.size);
+    }
+  }
+  bool any() const { return !nonlinear_.empty(); }
+  void set_interval(const NavSolution& reference, double t_from_s, double t_to_s) {
+    reference_ = &reference;
+    t_from_s_ = t_from_s;
+    t_to_s_ = t_to_s;
+  }
 
-  Eigen::VectorXd operator()(const Eigen::VectorXd& x) const {
-    const int n = layout->num_states();
+  void evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& y) const override {
+    const int n = layout_.num_states();
     if (x.size() != n)
       throw std::invalid_argument("joint propagate: state has " + std::to_string(x.size()) +
                                   " entries, expected " + std::to_string(n));
-    Eigen::VectorXd out(n);
-    for (std::size_t b = 0; b < layout->blocks().size(); ++b) {
-      const BlockSlice& s = layout->blocks()[b];
-      if (!block_propagate[b]) {
-        out.segment(s.offset, s.size).noalias() =
-            Phi->block(s.offset, s.offset, s.size, s.size) * x.segment(s.offset, s.size);
-        continue;
-      }
-      Eigen::VectorXd y = call_plugin(s.who, [&] { return block_propagate[b](x.segment(s.offset, s.size)); });
-      if (y.size() != s.size)
-        throw PluginCallError(s.who + ": propagate returned " + std::to_string(y.size()) +
+    y.noalias() = Phi_ * x;  // block-diagonal: the linear blocks' part
+    for (std::size_t b : nonlinear_) {
+      const BlockSlice& s = layout_.blocks()[b];
+      x_from_[b] = x.segment(s.offset, s.size);
+      call_plugin(s.who, [&] {
+        blocks_[b]->propagate_state(*reference_, t_from_s_, t_to_s_, x_from_[b], x_to_[b]);
+      });
+      if (x_to_[b].size() != s.size)
+        throw PluginCallError(s.who + ": propagate_state returned " + std::to_string(x_to_[b].size()) +
                               " states, expected " + std::to_string(s.size));
-      out.segment(s.offset, s.size) = y;
+      y.segment(s.offset, s.size) = x_to_[b];
     }
-    return out;
   }
+
+ private:
+  const StateLayout& layout_;
+  const std::vector<std::shared_ptr<const StateBlock>>& blocks_;
+  const Eigen::MatrixXd& Phi_;  // joint Φ
+  std::vector<std::size_t> nonlinear_;
+  const NavSolution* reference_ = nullptr;
+  double t_from_s_ = 0.0, t_to_s_ = 0.0;
+  mutable std::vector<Eigen::VectorXd> x_from_, x_to_;  // per block
 };
 
 // A processor's nonlinear h over the joint state: gathers its touched states, calls the
-// plugin's h_of_x, checks the size.
-struct JointMeasurementFunction {
-  const StateLayout* layout = nullptr;
-  std::size_t processor = 0;
-  const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>* h_of_x = nullptr;
-  Eigen::Index m = 0;
-
-  Eigen::VectorXd operator()(const Eigen::VectorXd& x) const {
-    const ProcessorSlice& slice = layout->processors()[processor];
-    if (x.size() != layout->num_states())
-      throw std::invalid_argument("h_of_x: state has " + std::to_string(x.size()) + " entries, expected " +
-                                  std::to_string(layout->num_states()));
-    Eigen::VectorXd touched;
-    layout->gather(processor, x, touched);
-    Eigen::VectorXd y = call_plugin(slice.who, [&] { return (*h_of_x)(touched); });
-    if (y.size() != m)
-      throw PluginCallError(slice.who + ": h_of_x returned " + std::to_string(y.size()) + " entries, expected " +
-                            std::to_string(m));
-    return y;
+// plugin's measurement_function() about the update's reference and estimate, checks the size.
+class JointMeasurementFunction final : public VectorFunction {
+ public:
+  JointMeasurementFunction(const StateLayout& layout, std::size_t processor, const MeasurementProcessor& plugin,
+                           const Eigen::VectorXd& x_hat)
+      : layout_(layout), processor_(processor), plugin_(plugin), x_hat_(x_hat) {}
+  void set_model(const NavSolution& reference, Eigen::Index m) {
+    reference_ = &reference;
+    m_ = m;
   }
+
+  void evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& y) const override {
+    const ProcessorSlice& slice = layout_.processors()[processor_];
+    if (x.size() != layout_.num_states())
+      throw std::invalid_argument("h_of_x: state has " + std::to_string(x.size()) + " entries, expected " +
+                                  std::to_string(layout_.num_states()));
+    layout_.gather(processor_, x, touched_);
+    call_plugin(slice.who, [&] { plugin_.measurement_function(*reference_, x_hat_, touched_, y); });
+    if (y.size() != m_)
+      throw PluginCallError(slice.who + ": measurement_function returned " + std::to_string(y.size()) +
+                            " entries, expected " + std::to_string(m_));
+  }
+
+ private:
+  const StateLayout& layout_;
+  std::size_t processor_;
+  const MeasurementProcessor& plugin_;
+  const Eigen::VectorXd& x_hat_;  // the touched estimate the model was generated about
+  const NavSolution* reference_ = nullptr;
+  Eigen::Index m_ = 0;
+  mutable Eigen::VectorXd touched_;
+};
+
+// Per processor: the touched estimate, the plugin's model (the joint one itself when the
+// processor's touched states are the whole state in order), the joint update, its h function.
+struct ProcessorWorkspace {
+  ProcessorWorkspace(const StateLayout& layout, std::size_t processor, const MeasurementProcessor& plugin)
+      : h_of_x(layout, processor, plugin, x_touched) {}
+  Eigen::VectorXd x_touched;
+  MeasurementModel model;
+  FusionEngine::Update update;
+  JointMeasurementFunction h_of_x;
+  bool nonlinear = false;  // the plugin has a measurement_function()
 };
 
 }  // namespace
@@ -93,13 +136,11 @@ struct FusionEngine::Impl {
   std::string strategy_who;
   std::vector<std::string> update_who;  // per processor: "<strategy>, update from '<processor>'"
   DiscreteDynamics joint;               // N x N, allocated once; off-diagonal blocks stay zero
+  std::vector<DiscreteDynamics> block_dynamics;  // per block: the plugin's workspace
   std::vector<int> term_block;          // block index of each joint.Qd_terms entry
-  Eigen::MatrixXd term_sum;             // workspace: Σ of a block's Qd terms
-  JointPropagation joint_propagation;
-  // Per-update workspaces, reused: the touched estimate, the plugin's h_of_x, the joint update.
-  Eigen::VectorXd x_touched;
-  std::vector<std::function<Eigen::VectorXd(const Eigen::VectorXd&)>> h_of_x;  // per processor
-  Update update;
+  Eigen::MatrixXd term_sum;             // N x N workspace: Σ of a block's Qd terms (top-left corner)
+  std::unique_ptr<JointPropagation> joint_propagation;
+  std::vector<std::unique_ptr<ProcessorWorkspace>> processor_work;  // stable addresses
 };
 
 FusionEngine::FusionEngine(std::vector<std::shared_ptr<const StateBlock>> blocks,
@@ -136,12 +177,22 @@ FusionEngine::FusionEngine(std::shared_ptr<const StateLayout> layout,
   }
   I.joint.Phi = Eigen::MatrixXd::Zero(n, n);
   I.joint.Qd = Eigen::MatrixXd::Zero(n, n);
-  I.joint_propagation.layout = I.layout.get();
-  I.joint_propagation.Phi = &I.joint.Phi;
-  I.joint_propagation.block_propagate.resize(I.blocks.size());
-  I.h_of_x.resize(I.processors.size());
-  for (const ProcessorSlice& slice : I.layout->processors())
+  I.term_sum = Eigen::MatrixXd::Zero(n, n);
+  for (const BlockSlice& slice : I.layout->blocks()) {
+    DiscreteDynamics d;
+    d.Phi = Eigen::MatrixXd::Zero(slice.size, slice.size);
+    d.Qd = Eigen::MatrixXd::Zero(slice.size, slice.size);
+    I.block_dynamics.push_back(std::move(d));
+  }
+  I.joint_propagation = std::make_unique<JointPropagation>(*I.layout, I.blocks, I.joint.Phi);
+  for (std::size_t p = 0; p < I.processors.size(); ++p) {
+    const ProcessorSlice& slice = I.layout->processors()[p];
     I.update_who.push_back(I.strategy_who + ", update from '" + slice.label + "'");
+    auto work = std::make_unique<ProcessorWorkspace>(*I.layout, p, *I.processors[p]);
+    work->x_touched.resize(slice.n_touched);
+    work->nonlinear = call_plugin(slice.who, [&] { return I.processors[p]->has_measurement_function(); });
+    I.processor_work.push_back(std::move(work));
+  }
 }
 
 const StateLayout& FusionEngine::layout() const { return *impl_->layout; }
@@ -179,13 +230,11 @@ const DiscreteDynamics& FusionEngine::propagate(const NavSolution& reference, do
                                                 bool split_noise) {
   Impl& I = *impl_;
   const int n = I.layout->num_states();
-  bool nonlinear = false;
   std::size_t k = 0;  // next joint Qd term
   for (std::size_t b = 0; b < I.blocks.size(); ++b) {
     const BlockSlice& slice = I.layout->blocks()[b];
-    DiscreteDynamics d = call_plugin(slice.who, [&] {
-      return I.blocks[b]->generate_dynamics(reference, t_from_s, t_to_s, split_noise);
-    });
+    DiscreteDynamics& d = I.block_dynamics[b];
+    call_plugin(slice.who, [&] { I.blocks[b]->generate_dynamics(reference, t_from_s, t_to_s, split_noise, d); });
     if (d.Phi.rows() != slice.size || d.Phi.cols() != slice.size)
       throw PluginCallError(slice.who + ": Phi is " + shape(d.Phi) + ", expected " + std::to_string(slice.size) +
                             " x " + std::to_string(slice.size));
@@ -195,8 +244,8 @@ const DiscreteDynamics& FusionEngine::propagate(const NavSolution& reference, do
     I.joint.Qd.block(slice.offset, slice.offset, slice.size, slice.size) = d.Qd;
 
     if (split_noise) {
-      Eigen::MatrixXd& sum = I.term_sum;
-      sum.setZero(slice.size, slice.size);
+      auto sum = I.term_sum.topLeftCorner(slice.size, slice.size);
+      sum.setZero();
       for (const NoiseTerm& term : d.Qd_terms) {
         require_covariance(slice.who, "Qd term", term.Q, slice.size, &term.source);
         sum += term.Q;
@@ -215,16 +264,13 @@ const DiscreteDynamics& FusionEngine::propagate(const NavSolution& reference, do
       const double tol = 1e-6 * d.Qd.cwiseAbs().maxCoeff() + 1e-300;
       if ((sum - d.Qd).cwiseAbs().maxCoeff() > tol) throw PluginCallError(slice.who + ": Qd_terms do not sum to Qd");
     }
-    nonlinear = nonlinear || static_cast<bool>(d.propagate);
-    I.joint_propagation.block_propagate[b] = std::move(d.propagate);
   }
   I.joint.Qd_terms.resize(k);
   I.term_block.resize(k);
 
-  if (nonlinear) {
-    I.joint.propagate = [jp = &I.joint_propagation](const Eigen::VectorXd& x) { return (*jp)(x); };
-  } else {
-    I.joint.propagate = nullptr;
+  if (I.joint_propagation->any()) {
+    I.joint_propagation->set_interval(reference, t_from_s, t_to_s);
+    I.joint.propagate = I.joint_propagation.get();
   }
   call_plugin(I.strategy_who, [&] { I.strategy->propagate(I.joint); });
   return I.joint;
@@ -235,50 +281,50 @@ const FusionEngine::Update* FusionEngine::update(std::size_t processor_index, co
   Impl& I = *impl_;
   const ProcessorSlice& slice = I.layout->processors().at(processor_index);
   const MeasurementProcessor& processor = *I.processors[processor_index];
-  I.layout->gather(processor_index, I.strategy->estimate(), I.x_touched);
-  std::optional<MeasurementModel> model = call_plugin(
-      slice.who, [&] { return processor.generate_model(measurement, reference, I.x_touched); });
-  if (!model) return nullptr;
+  ProcessorWorkspace& work = *I.processor_work[processor_index];
+  MeasurementModel& joint = work.update.joint_model;
+  // With identity routing the plugin writes the joint model itself.
+  MeasurementModel& model = slice.identity_routing ? joint : work.model;
+  I.layout->gather(processor_index, I.strategy->estimate(), work.x_touched);
+  if (!call_plugin(slice.who, [&] { return processor.generate_model(measurement, reference, work.x_touched, model); }))
+    return nullptr;
 
   const std::string& who = slice.who;
-  const Eigen::Index m = model->H.rows();
+  const Eigen::Index m = model.H.rows();
   if (m == 0) throw PluginCallError(who + ": H has no rows");
-  if (model->H.cols() != slice.n_touched)
-    throw PluginCallError(who + ": H is " + shape(model->H) + ", expected " + std::to_string(m) + " x " +
+  if (model.H.cols() != slice.n_touched)
+    throw PluginCallError(who + ": H is " + shape(model.H) + ", expected " + std::to_string(m) + " x " +
                           std::to_string(slice.n_touched) + " (the states of the blocks in block_labels())");
-  if (!model->H.allFinite()) throw PluginCallError(who + ": H has non-finite entries");
-  require_covariance(who, "R", model->R, m);
-  if (model->z.size() != 0 && model->z.size() != m)
-    throw PluginCallError(who + ": z has " + std::to_string(model->z.size()) + " entries, H has " +
+  if (!model.H.allFinite()) throw PluginCallError(who + ": H has non-finite entries");
+  require_covariance(who, "R", model.R, m);
+  if (model.z.size() != 0 && model.z.size() != m)
+    throw PluginCallError(who + ": z has " + std::to_string(model.z.size()) + " entries, H has " +
                           std::to_string(m) + " rows");
-  if (model->h.size() != 0 && model->h.size() != m)
-    throw PluginCallError(who + ": h has " + std::to_string(model->h.size()) + " entries, H has " +
+  if (model.h.size() != 0 && model.h.size() != m)
+    throw PluginCallError(who + ": h has " + std::to_string(model.h.size()) + " entries, H has " +
                           std::to_string(m) + " rows");
-  if (model->z.size() != 0 && model->h.size() == 0) throw PluginCallError(who + ": z is given but h is empty");
-  if (!model->z.allFinite() || !model->h.allFinite()) throw PluginCallError(who + ": z or h has non-finite entries");
+  if (model.z.size() != 0 && model.h.size() == 0) throw PluginCallError(who + ": z is given but h is empty");
+  if (!model.z.allFinite() || !model.h.allFinite()) throw PluginCallError(who + ": z or h has non-finite entries");
 
-  MeasurementModel& joint = I.update.joint_model;
-  joint.z.swap(model->z);
-  joint.h.swap(model->h);
-  joint.R.swap(model->R);
-  if (slice.identity_routing) {
-    joint.H.swap(model->H);
-  } else {
+  if (!slice.identity_routing) {
+    joint.z = model.z;
+    joint.h = model.h;
+    joint.R = model.R;
     joint.H.setZero(m, I.layout->num_states());
     int col = 0;
     for (const Segment& s : slice.segments) {
-      joint.H.middleCols(s.joint_offset, s.size) = model->H.middleCols(col, s.size);
+      joint.H.middleCols(s.joint_offset, s.size) = model.H.middleCols(col, s.size);
       col += s.size;
     }
   }
-  if (model->h_of_x) {
-    I.h_of_x[processor_index] = std::move(model->h_of_x);
-    joint.h_of_x = JointMeasurementFunction{I.layout.get(), processor_index, &I.h_of_x[processor_index], m};
+  if (work.nonlinear) {
+    work.h_of_x.set_model(reference, m);
+    joint.h_of_x = &work.h_of_x;
   } else {
     joint.h_of_x = nullptr;
   }
-  I.update.result = call_plugin(I.update_who[processor_index], [&] { return I.strategy->update(joint); });
-  return &I.update;
+  call_plugin(I.update_who[processor_index], [&] { I.strategy->update(joint, work.update.result); });
+  return &work.update;
 }
 
 Eigen::VectorXd FusionEngine::touched_estimate(std::size_t processor_index) const {

@@ -59,6 +59,7 @@ class MonteCarloDriver {
     const std::size_t nb = run_plan_.blocks.size();
     qd_.resize(nb);
     qd_factor_.resize(nb);
+    measurements_.resize(run_plan_.processors.size());
     // The INS starts with zero bias estimates; the true biases are then minus the drawn bias
     // errors (δb = b̂ − b), so the truth is consistent with P0.
     InertialState truth0;
@@ -99,7 +100,10 @@ class MonteCarloDriver {
         qd_[b] = Qd;
         qd_factor_[b] = covariance_factor(qd_[b], s.label + ": Qd");
       }
-      x_true_[b] = joint.Phi.block(s.offset, s.offset, s.size, s.size) * x_true_[b] + draw(qd_factor_[b]);
+      draw_normals(qd_factor_[b].cols());
+      noise_.noalias() = qd_factor_[b] * z_;
+      x_next_.noalias() = joint.Phi.block(s.offset, s.offset, s.size, s.size) * x_true_[b];
+      x_true_[b] = x_next_ + noise_;
     }
     advance(run_plan_.timeline[e].t_s);
   }
@@ -112,12 +116,12 @@ class MonteCarloDriver {
       touched_.segment(m, x_true_[b].size()) = x_true_[b];
       m += static_cast<int>(x_true_[b].size());
     }
-    measurement_ = call_plugin(slice.who, [&] {
-      return run_plan_.processors[i]->simulate(plan_.truth_at_event[e], touched_, rng_);
-    });
-    if (!measurement_) return nullptr;
-    measurement_->t_s = run_plan_.timeline[e].t_s;
-    return &*measurement_;
+    Measurement& out = measurements_[i];
+    if (!call_plugin(slice.who,
+                     [&] { return run_plan_.processors[i]->simulate(plan_.truth_at_event[e], touched_, rng_, out); }))
+      return nullptr;
+    out.t_s = run_plan_.timeline[e].t_s;
+    return &out;
   }
   void updated(std::size_t, const FusionEngine::Update&) {}
   void updates_done(std::size_t e, bool any_applied) {
@@ -170,9 +174,12 @@ class MonteCarloDriver {
     for (const Eigen::MatrixXd& factor : run_plan_.initial_factors) x.push_back(draw(factor));
     return x;
   }
+  void draw_normals(Eigen::Index n) {
+    z_.resize(n);
+    for (Eigen::Index i = 0; i < n; ++i) z_(i) = normal_(rng_);
+  }
   Eigen::VectorXd draw(const Eigen::MatrixXd& factor) {
-    z_.resize(factor.cols());
-    for (Eigen::Index i = 0; i < z_.size(); ++i) z_(i) = normal_(rng_);
+    draw_normals(factor.cols());
     return factor * z_;
   }
   void advance(double t1_s) {
@@ -197,9 +204,9 @@ class MonteCarloDriver {
   std::vector<Eigen::MatrixXd> qd_, qd_factor_;  // per random-process block: last Qd and its factor
   double last_feedback_s_ = 0.0;
   double ins_time_s_ = 0.0;
-  std::optional<Measurement> measurement_;
+  std::vector<Measurement> measurements_;  // per processor: simulate()'s workspace
   // Workspaces.
-  Eigen::VectorXd touched_, x_feedback_, error_, variance_;
+  Eigen::VectorXd touched_, x_next_, noise_, x_feedback_, error_, variance_;
 };
 
 }  // namespace
