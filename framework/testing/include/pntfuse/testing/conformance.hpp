@@ -87,7 +87,8 @@ struct ProcessorChecks {
 };
 
 // Sizes (block_labels() against the context's blocks, H, R, h, z), H against central differences
-// of h_of_x and of h(x̂), h == h_of_x(x̂), covariance-mode model (empty z) equal in H and R,
+// of measurement_function and of h(x̂), h == measurement_function(x̂), covariance-mode model (empty z) equal in H and R,
+// generate_model/simulate into used workspaces equal to fresh calls,
 // R symmetric positive definite, simulate() statistics, the convention check, and concurrent
 // const calls returning the serial results.
 void check_measurement_processor(const MeasurementProcessor& processor,
@@ -106,7 +107,8 @@ struct BlockChecks {
 
 // state_names() unique and sized like Φ, initial covariance and its terms (sizes, symmetric
 // PSD, Σ terms == P0, unique sources), generate_dynamics() (sizes, Qd symmetric PSD,
-// Σ Qd_terms == Qd, split and unsplit agree) and, when continuous_model() exists, Φ and Qd
+// Σ Qd_terms == Qd, split and unsplit agree, a NaN-filled workspace overwritten like a fresh
+// one) and, when continuous_model() exists, Φ and Qd
 // against an RK4 integral of the continuous model.
 void check_state_block(const StateBlock& block, const BlockChecks& checks);
 
