@@ -1,5 +1,5 @@
 # Unit: output plumbing and progress. End-to-end: the real pntfuse binary.
-add_executable(cli_unit_tests output_test.cpp)
+add_executable(cli_unit_tests output_test.cpp decimal_test.cpp)
 target_link_libraries(cli_unit_tests PRIVATE pntfuse_runtime_output pntfuse_runtime_cli GTest::gtest_main
   Threads::Threads pntfuse_warnings)
 gtest_discover_tests(cli_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit)

@@ -1,5 +1,7 @@
 #include <pntfuse/runtime/output.hpp>
 
+#include <pntfuse/runtime/decimal.hpp>
+
 #include <unistd.h>
 
 #include <cerrno>
@@ -114,10 +116,8 @@ CsvWriter::CsvWriter(std::ostream& out, std::vector<std::string> header, int pre
 
 void CsvWriter::append(double value) {
   char buf[40];
-  const std::to_chars_result r =
-      precision_ > 0 ? std::to_chars(buf, buf + sizeof buf, value, std::chars_format::general, precision_)
-                     : std::to_chars(buf, buf + sizeof buf, value);
-  line_.append(buf, r.ptr);
+  char* end = precision_ > 0 ? format_general(value, precision_, buf) : std::to_chars(buf, buf + sizeof buf, value).ptr;
+  line_.append(buf, end);
 }
 
 void CsvWriter::row(const double* values, std::size_t count) {
