@@ -125,34 +125,21 @@ TEST(HotPath, TheCounterSeesAllocations) {
   EXPECT_GE(allocations_in([] { Eigen::MatrixXd M = Eigen::MatrixXd::Zero(16, 16); M(1, 1) = 2.0; }), 1);
 }
 
-TEST(HotPath, CovarianceEpochsAllocateNothingOnceWarm) {
+// Allocations over 50 epochs after 3 warm-up epochs; the run must stay finite.
+long warm_allocations(bool split_noise, bool simulated) {
   OttawaLikeEngine e;
-  for (int k = 0; k < 3; ++k) e.epoch(false, false);
-  EXPECT_EQ(allocations_in([&] {
-              for (int k = 0; k < 50; ++k) e.epoch(false, false);
-            }),
-            0);
+  for (int k = 0; k < 3; ++k) e.epoch(split_noise, simulated);
+  const long n = allocations_in([&] {
+    for (int k = 0; k < 50; ++k) e.epoch(split_noise, simulated);
+  });
   EXPECT_GT(e.engine->strategy().covariance()(0, 0), 0.0);
-}
-
-TEST(HotPath, ErrorBudgetSplitAllocatesNothingOnceWarm) {
-  OttawaLikeEngine e;
-  for (int k = 0; k < 3; ++k) e.epoch(true, false);
-  EXPECT_EQ(allocations_in([&] {
-              for (int k = 0; k < 50; ++k) e.epoch(true, false);
-            }),
-            0);
-}
-
-TEST(HotPath, MonteCarloEpochsAllocateNothingOnceWarm) {
-  OttawaLikeEngine e;
-  for (int k = 0; k < 3; ++k) e.epoch(false, true);
-  EXPECT_EQ(allocations_in([&] {
-              for (int k = 0; k < 50; ++k) e.epoch(false, true);
-            }),
-            0);
   EXPECT_TRUE(e.engine->strategy().estimate().allFinite());
+  return n;
 }
+
+TEST(HotPath, CovarianceEpochsAllocateNothingOnceWarm) { EXPECT_EQ(warm_allocations(false, false), 0); }
+TEST(HotPath, ErrorBudgetSplitAllocatesNothingOnceWarm) { EXPECT_EQ(warm_allocations(true, false), 0); }
+TEST(HotPath, MonteCarloEpochsAllocateNothingOnceWarm) { EXPECT_EQ(warm_allocations(false, true), 0); }
 
 }  // namespace
 }  // namespace pntfuse
