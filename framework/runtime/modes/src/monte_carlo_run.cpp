@@ -156,7 +156,7 @@ class MonteCarloDriver {
     variance_ = P.diagonal();
     trace_.error.row(row) = error_.transpose();
     trace_.variance.row(row) = variance_.cwiseMax(0.0).transpose();
-    const auto [nees, dof] = normalized_error_squared(P, variance_, error_);
+    const auto [nees, dof] = nees_(P, variance_, error_);
     trace_.nees(row) = nees;
     trace_.nees_dof(row) = dof;
     if (!error_.allFinite() || !std::isfinite(nees) || (dof > 0 && nees > kDivergedNeesPerDof * dof)) {
@@ -205,6 +205,7 @@ class MonteCarloDriver {
   double last_feedback_s_ = 0.0;
   double ins_time_s_ = 0.0;
   std::vector<Measurement> measurements_;  // per processor: simulate()'s workspace
+  NeesEvaluator nees_;
   // Workspaces.
   Eigen::VectorXd touched_, x_next_, noise_, x_feedback_, error_, variance_;
 };

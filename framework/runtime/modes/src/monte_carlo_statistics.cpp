@@ -29,27 +29,31 @@ Eigen::MatrixXd covariance_factor(const Eigen::MatrixXd& P, const std::string& w
 // pivot below 1e-9, e.g. several states driven by one source only): the eigen-decomposition,
 // keeping eigenvalues above 1e-9 of the largest, so the NEES is taken along the principal
 // directions rather than along arbitrary pivot states.
-std::pair<double, int> normalized_error_squared(const Eigen::MatrixXd& P, const Eigen::VectorXd& variance,
-                                                const Eigen::VectorXd& error) {
+std::pair<double, int> NeesEvaluator::operator()(const Eigen::MatrixXd& P, const Eigen::VectorXd& variance,
+                                                 const Eigen::VectorXd& error) {
   constexpr double kRankTolerance = 1e-9;
-  std::vector<Eigen::Index> idx;
+  idx_.clear();
   for (Eigen::Index j = 0; j < variance.size(); ++j)
-    if (variance(j) > 0.0) idx.push_back(j);
-  const auto k = static_cast<Eigen::Index>(idx.size());
+    if (variance(j) > 0.0) idx_.push_back(j);
+  const auto k = static_cast<Eigen::Index>(idx_.size());
   if (k == 0) return {0.0, 0};
-  Eigen::VectorXd s(k), y(k);
-  for (Eigen::Index a = 0; a < k; ++a) s(a) = std::sqrt(variance(idx[a]));
-  Eigen::MatrixXd C(k, k);
+  s_.resize(k);
+  y_.resize(k);
+  C_.resize(k, k);
+  for (Eigen::Index a = 0; a < k; ++a) s_(a) = std::sqrt(variance(idx_[a]));
   for (Eigen::Index a = 0; a < k; ++a) {
-    y(a) = error(idx[a]) / s(a);
-    for (Eigen::Index c = 0; c < k; ++c) C(a, c) = P(idx[a], idx[c]) / (s(a) * s(c));
+    y_(a) = error(idx_[a]) / s_(a);
+    for (Eigen::Index c = 0; c < k; ++c) C_(a, c) = P(idx_[a], idx_[c]) / (s_(a) * s_(c));
   }
-  const Eigen::LDLT<Eigen::MatrixXd> ldlt(C);
-  if (ldlt.info() == Eigen::Success && ldlt.vectorD().minCoeff() > kRankTolerance) {
-    Eigen::VectorXd w = ldlt.transpositionsP() * y;
-    ldlt.matrixL().solveInPlace(w);
-    return {w.cwiseAbs2().cwiseQuotient(ldlt.vectorD()).sum(), static_cast<int>(k)};
+  ldlt_.compute(C_);
+  if (ldlt_.info() == Eigen::Success && ldlt_.vectorD().minCoeff() > kRankTolerance) {
+    w_ = ldlt_.transpositionsP() * y_;
+    ldlt_.matrixL().solveInPlace(w_);
+    return {w_.cwiseAbs2().cwiseQuotient(ldlt_.vectorD()).sum(), static_cast<int>(k)};
   }
+  // Singular: the pseudo-inverse on the range (rare; allocates).
+  const Eigen::MatrixXd& C = C_;
+  const Eigen::VectorXd& y = y_;
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(C);
   const Eigen::VectorXd& lambda = eig.eigenvalues();
   const Eigen::VectorXd w = eig.eigenvectors().transpose() * y;

@@ -3,8 +3,11 @@
 // epoch, and the ensemble sums over runs (fed in run order, so results never depend on threads).
 #include <pntfuse/runtime/monte_carlo_mode.hpp>
 
+#include <Eigen/Cholesky>
+
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace pntfuse::runtime::monte_carlo {
 
@@ -13,9 +16,19 @@ namespace pntfuse::runtime::monte_carlo {
 Eigen::MatrixXd covariance_factor(const Eigen::MatrixXd& P, const std::string& what);
 
 // x̃ᵀ P⁺ x̃ on the range of P and its dimension (the NEES and its chi-square dof), on the
-// correlation matrix of the states with nonzero variance (scale-free).
-std::pair<double, int> normalized_error_squared(const Eigen::MatrixXd& P, const Eigen::VectorXd& variance,
-                                                const Eigen::VectorXd& error);
+// correlation matrix of the states with nonzero variance (scale-free). Keeps its workspaces
+// (one per run, evaluated every epoch: no allocation once the state count is seen).
+class NeesEvaluator {
+ public:
+  std::pair<double, int> operator()(const Eigen::MatrixXd& P, const Eigen::VectorXd& variance,
+                                    const Eigen::VectorXd& error);
+
+ private:
+  std::vector<Eigen::Index> idx_;
+  Eigen::VectorXd s_, y_, w_;
+  Eigen::MatrixXd C_;
+  Eigen::LDLT<Eigen::MatrixXd> ldlt_;
+};
 
 // Ensemble sums (Welford) over runs added in run order; diverged runs are only listed.
 class Accumulator {
