@@ -12,23 +12,15 @@ namespace pntfuse::fusion {
 namespace {
 
 // Unscented moments of y = f(x) from f at the centre (y0) and the offsets D_i = f(x̂ + dX_i) − y0
-// (m x 2n). Differences from the centre keep precision when |y| ≫ its spread.
-struct Moments {
-  Eigen::VectorXd mean;   // m
-  Eigen::MatrixXd dev;    // m x 2n, deviations of the outer points from the mean
-  Eigen::VectorXd dev0;   // m, deviation of the centre point
-};
-
-template <class Weights>
-Moments moments(const Eigen::VectorXd& y0, const Eigen::MatrixXd& D, const Weights& w) {
-  Moments out;
-  // Σ Wi D_i (W0m + 2n Wi = 1), summed over ± pairs so that a linear f gives exactly f(x̂).
+// (m x 2n), into `out` (reused). Differences from the centre keep precision when |y| ≫ its
+// spread.
+template <class Weights, class Moments>
+void moments(const Eigen::VectorXd& y0, const Eigen::MatrixXd& D, const Weights& w, Moments& out) {
+  // shift = Σ Wi D_i (W0m + 2n Wi = 1), summed over ± pairs so that a linear f gives exactly f(x̂).
   const Eigen::Index n = D.cols() / 2;
-  const Eigen::VectorXd shift = w.other * (D.leftCols(n) + D.rightCols(n)).rowwise().sum();
-  out.mean = y0 + shift;
-  out.dev = D.colwise() - shift;
-  out.dev0 = -shift;
-  return out;
+  out.dev0 = -w.other * (D.leftCols(n) + D.rightCols(n)).rowwise().sum();  // −shift
+  out.mean = y0 - out.dev0;
+  out.dev = D.colwise() + out.dev0;
 }
 
 }  // namespace
@@ -57,13 +49,14 @@ Ukf::Weights Ukf::weights(Eigen::Index n) const {
   return w;
 }
 
-Eigen::MatrixXd Ukf::sigma_offsets(const Eigen::MatrixXd& P, double gamma) {
+void Ukf::sigma_offsets(const Eigen::MatrixXd& P, double gamma) {
   const Eigen::Index n = P.rows();
-  Eigen::MatrixXd root;
-  const Eigen::LLT<Eigen::MatrixXd> llt(P);
-  if (llt.info() == Eigen::Success) {
-    root = llt.matrixL();
-  } else {
+  dX_.resize(n, 2 * n);
+  p_llt_.compute(P);
+  if (p_llt_.info() == Eigen::Success) {
+    dX_.leftCols(n) = p_llt_.matrixL();
+    dX_.leftCols(n) *= gamma;
+  } else {  // singular P (e.g. a zero initial sigma): rare, allocates
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(P);
     if (eig.info() != Eigen::Success)
       throw std::runtime_error("numerical breakdown: eigen-decomposition of the state covariance failed");
@@ -76,12 +69,9 @@ Eigen::MatrixXd Ukf::sigma_offsets(const Eigen::MatrixXd& P, double gamma) {
           << values(0) << ", largest " << values(n - 1) << ")";
       throw std::runtime_error(msg.str());
     }
-    root = eig.eigenvectors() * values.cwiseMax(0.0).cwiseSqrt().asDiagonal();
+    dX_.leftCols(n) = gamma * (eig.eigenvectors() * values.cwiseMax(0.0).cwiseSqrt().asDiagonal());
   }
-  Eigen::MatrixXd offsets(n, 2 * n);
-  offsets.leftCols(n) = gamma * root;
-  offsets.rightCols(n) = -offsets.leftCols(n);
-  return offsets;
+  dX_.rightCols(n) = -dX_.leftCols(n);
 }
 
 void Ukf::do_propagate(const DiscreteDynamics& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
@@ -93,21 +83,27 @@ void Ukf::do_propagate(const DiscreteDynamics& joint, const Eigen::VectorXd& x, 
   }
   const Eigen::Index n = x.size();
   const Weights w = weights(n);
-  const Eigen::MatrixXd dX = sigma_offsets(P, w.gamma);
-  Eigen::VectorXd y0, point, y;
-  joint.propagate->evaluate(x, y0);
-  if (y0.size() != n) throw std::invalid_argument("propagate: the propagate function returned the wrong size");
-  Eigen::MatrixXd D(n, 2 * n);
+  sigma_offsets(P, w.gamma);
+  Scratch& s = scratch(n);  // measurement-size scratch reused for the state (m = n)
+  joint.propagate->evaluate(x, s.y0);
+  if (s.y0.size() != n) throw std::invalid_argument("propagate: the propagate function returned the wrong size");
+  s.D.resize(n, 2 * n);
   for (Eigen::Index i = 0; i < 2 * n; ++i) {
-    point = x + dX.col(i);
-    joint.propagate->evaluate(point, y);
-    D.col(i) = y - y0;
+    point_ = x + dX_.col(i);
+    joint.propagate->evaluate(point_, s.y);
+    s.D.col(i) = s.y - s.y0;
   }
-  const Moments mo = moments(y0, D, w);
+  moments(s.y0, s.D, w, s.moments);
   P_out = joint.Qd;
-  P_out.noalias() += w.other * (mo.dev * mo.dev.transpose());
-  P_out.noalias() += w.cov0 * (mo.dev0 * mo.dev0.transpose());
-  x_out = mo.mean;
+  P_out.noalias() += w.other * (s.moments.dev * s.moments.dev.transpose());
+  P_out.noalias() += w.cov0 * (s.moments.dev0 * s.moments.dev0.transpose());
+  x_out = s.moments.mean;
+}
+
+Ukf::Scratch& Ukf::scratch(Eigen::Index m) {
+  const auto k = static_cast<std::size_t>(m);
+  if (scratch_.size() <= k) scratch_.resize(k + 1);
+  return scratch_[k];
 }
 
 void Ukf::do_update(const MeasurementModel& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
@@ -115,40 +111,41 @@ void Ukf::do_update(const MeasurementModel& joint, const Eigen::VectorXd& x, con
   const Eigen::Index n = x.size();
   const Eigen::Index m = joint.H.rows();
   const Weights w = weights(n);
-  const Eigen::MatrixXd dX = sigma_offsets(P, w.gamma);
+  sigma_offsets(P, w.gamma);
 
-  Eigen::VectorXd z0;
-  Eigen::MatrixXd D(m, 2 * n);
+  Scratch& s = scratch(m);
+  s.D.resize(m, 2 * n);
   if (joint.h_of_x) {
-    joint.h_of_x->evaluate(x, z0);
-    if (z0.size() != m) throw std::invalid_argument("update: h_of_x returned the wrong size");
-    Eigen::VectorXd point, z;
+    joint.h_of_x->evaluate(x, s.y0);
+    if (s.y0.size() != m) throw std::invalid_argument("update: h_of_x returned the wrong size");
     for (Eigen::Index i = 0; i < 2 * n; ++i) {
-      point = x + dX.col(i);
-      joint.h_of_x->evaluate(point, z);
-      D.col(i) = z - z0;
+      point_ = x + dX_.col(i);
+      joint.h_of_x->evaluate(point_, s.y);
+      s.D.col(i) = s.y - s.y0;
     }
   } else {
-    z0 = joint.h.size() != 0 ? joint.h : Eigen::VectorXd::Zero(m);
-    D.noalias() = joint.H * dX;
+    if (joint.h.size() != 0) {
+      s.y0 = joint.h;
+    } else {
+      s.y0.setZero(m);
+    }
+    s.D.noalias() = joint.H * dX_;
   }
-  const Moments mo = moments(z0, D, w);
+  moments(s.y0, s.D, w, s.moments);
 
   out.S = joint.R;
-  out.S.noalias() += w.other * (mo.dev * mo.dev.transpose());
-  out.S.noalias() += w.cov0 * (mo.dev0 * mo.dev0.transpose());
+  out.S.noalias() += w.other * (s.moments.dev * s.moments.dev.transpose());
+  out.S.noalias() += w.cov0 * (s.moments.dev0 * s.moments.dev0.transpose());
   symmetrize(out.S);
-  Eigen::LLT<Eigen::MatrixXd> llt;
-  factor_innovation(out.S, llt);
+  factor_innovation(out.S, s.llt);
   // P_xz = Σ Wi dX_i dZ_iᵀ (the centre point has no state deviation).
-  const Eigen::MatrixXd Pxz = w.other * (dX * mo.dev.transpose());  // n x m
-  Eigen::MatrixXd Kt;
-  solve_gain(llt, Pxz, Kt, out.K);
+  s.Pxz.noalias() = w.other * (dX_ * s.moments.dev.transpose());  // n x m
+  solve_gain(s.llt, s.Pxz, s.Kt, out.K);
 
   P_out = P;
-  work_.noalias() = out.K * out.S;
-  P_out.noalias() -= work_ * out.K.transpose();
-  apply_gain(joint, mo.mean, out, x, x_out);
+  s.KS.noalias() = out.K * out.S;
+  P_out.noalias() -= s.KS * out.K.transpose();
+  apply_gain(joint, s.moments.mean, out, x, x_out);
 }
 
 }  // namespace pntfuse::fusion

@@ -20,6 +20,10 @@
 // (e.g. zero initial position sigma); P with an eigenvalue below −1e-9·max is a breakdown.
 #include <pntfuse/fusion_strategy.hpp>
 
+#include <Eigen/Cholesky>
+
+#include <vector>
+
 namespace pntfuse::fusion {
 
 class Ukf final : public FusionStrategy {
@@ -41,13 +45,34 @@ class Ukf final : public FusionStrategy {
     double mean0, cov0, other, gamma;  // W0m, W0c, Wi, √(n+λ)
   };
   Weights weights(Eigen::Index n) const;
-  // Columns ±γ S_i of n x 2n, S Sᵀ = P.
-  static Eigen::MatrixXd sigma_offsets(const Eigen::MatrixXd& P, double gamma);
+  // dX_ = columns ±γ S_i (n x 2n), S Sᵀ = P.
+  void sigma_offsets(const Eigen::MatrixXd& P, double gamma);
+
+  // Unscented moments of a transformed set of sigma points (m rows).
+  struct Moments {
+    Eigen::VectorXd mean;  // m
+    Eigen::MatrixXd dev;   // m x 2n, deviations of the outer points from the mean
+    Eigen::VectorXd dev0;  // m, deviation of the centre point
+  };
+  // Workspaces per output size m (measurement rows; n for the propagation), kept across calls
+  // so that a warm filter allocates nothing.
+  struct Scratch {
+    Eigen::VectorXd y0, y;         // m
+    Eigen::MatrixXd D;             // m x 2n
+    Moments moments;
+    Eigen::MatrixXd Pxz, KS;       // n x m
+    Eigen::MatrixXd Kt;            // m x n
+    Eigen::LLT<Eigen::MatrixXd> llt;
+  };
+  Scratch& scratch(Eigen::Index m);
 
   double alpha_ = 1.0;
   double beta_ = 2.0;
   double kappa_ = 0.0;
-  Eigen::MatrixXd work_;
+  Eigen::MatrixXd work_, dX_;
+  Eigen::VectorXd point_;
+  Eigen::LLT<Eigen::MatrixXd> p_llt_;
+  std::vector<Scratch> scratch_;
 };
 
 }  // namespace pntfuse::fusion

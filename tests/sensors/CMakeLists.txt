@@ -10,7 +10,7 @@ gtest_discover_tests(sensors_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS uni
 if(NOT PNTFUSE_SANITIZE)
   add_executable(hot_path_allocation_tests hot_path_allocation_test.cpp)
   target_link_libraries(hot_path_allocation_tests PRIVATE pntfuse_runtime_engine pntfuse_ekf_model
-    pntfuse_pinson15_ned_model pntfuse_fogm_model pntfuse_position_model pntfuse_altitude_model
+    pntfuse_ukf_model pntfuse_pinson15_ned_model pntfuse_fogm_model pntfuse_position_model pntfuse_altitude_model
     pntfuse_body_velocity_model pntfuse_magnetic_anomaly_model pntfuse_anomaly_map GTest::gtest_main pntfuse_warnings)
   gtest_discover_tests(hot_path_allocation_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit)
 endif()

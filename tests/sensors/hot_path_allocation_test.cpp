@@ -1,5 +1,5 @@
 // The hot path allocates nothing once warm: an Ottawa-like engine (Pinson-15 + map bias, GPS,
-// barometer, Doppler LiDAR, magnetometer, EKF) run for 50 epochs in covariance mode (with and
+// barometer, Doppler LiDAR, magnetometer; EKF, and UKF) run for 50 epochs in covariance mode (with and
 // without the per-source Qd split of the error budget) and with simulated measurements (Monte
 // Carlo) makes no heap allocation after its first epochs. Counted by replacing malloc, calloc
 // and realloc for the whole process (glibc's documented replacement; Eigen allocates through
@@ -7,6 +7,7 @@
 #include "altitude.hpp"
 #include "body_velocity.hpp"
 #include "ekf.hpp"
+#include "ukf.hpp"
 #include "fogm.hpp"
 #include "magnetic_anomaly.hpp"
 #include "map_support.hpp"
@@ -73,7 +74,7 @@ struct OttawaLikeEngine {
   Rng rng{7};
   double t_s = 0.0;
 
-  OttawaLikeEngine() {
+  explicit OttawaLikeEngine(std::shared_ptr<FusionStrategy> strategy) {
     PluginContext context = pinson_context();
     context.label = "ins";
     ins->attach(context);
@@ -92,7 +93,7 @@ struct OttawaLikeEngine {
     processors = {gps, baro, lidar, mag};
     measurements.resize(processors.size());
     engine = std::make_unique<runtime::FusionEngine>(
-        std::vector<std::shared_ptr<const StateBlock>>{ins, map_bias}, processors, std::make_shared<fusion::Ekf>());
+        std::vector<std::shared_ptr<const StateBlock>>{ins, map_bias}, processors, std::move(strategy));
     std::mt19937_64 ref_rng(3);
     reference = on_map_reference(ref_rng);
   }
@@ -126,8 +127,9 @@ TEST(HotPath, TheCounterSeesAllocations) {
 }
 
 // Allocations over 50 epochs after 3 warm-up epochs; the run must stay finite.
-long warm_allocations(bool split_noise, bool simulated) {
-  OttawaLikeEngine e;
+long warm_allocations(bool split_noise, bool simulated,
+                      std::shared_ptr<FusionStrategy> strategy = std::make_shared<fusion::Ekf>()) {
+  OttawaLikeEngine e(std::move(strategy));
   for (int k = 0; k < 3; ++k) e.epoch(split_noise, simulated);
   const long n = allocations_in([&] {
     for (int k = 0; k < 50; ++k) e.epoch(split_noise, simulated);
@@ -140,6 +142,16 @@ long warm_allocations(bool split_noise, bool simulated) {
 TEST(HotPath, CovarianceEpochsAllocateNothingOnceWarm) { EXPECT_EQ(warm_allocations(false, false), 0); }
 TEST(HotPath, ErrorBudgetSplitAllocatesNothingOnceWarm) { EXPECT_EQ(warm_allocations(true, false), 0); }
 TEST(HotPath, MonteCarloEpochsAllocateNothingOnceWarm) { EXPECT_EQ(warm_allocations(false, true), 0); }
+// The UKF pushes its 32 sigma points through every processor's measurement function.
+TEST(HotPath, UkfEpochsAllocateNothingOnceWarm) {
+  auto ukf = [] {
+    auto f = std::make_shared<fusion::Ukf>();
+    f->configure(parse_config("{}"));
+    return f;
+  };
+  EXPECT_EQ(warm_allocations(false, false, ukf()), 0);
+  EXPECT_EQ(warm_allocations(false, true, ukf()), 0);
+}
 
 }  // namespace
 }  // namespace pntfuse
