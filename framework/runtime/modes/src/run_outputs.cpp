@@ -2,7 +2,10 @@
 
 #include <pntfuse/internal/config_node.hpp>
 
+#include <atomic>
 #include <cmath>
+#include <exception>
+#include <thread>
 
 namespace pntfuse::runtime {
 
@@ -54,11 +57,26 @@ void write_error_budget(const std::filesystem::path& dir, const CovarianceResult
     }
     out.commit();
   }
-  for (std::size_t s = 0; s < result.budget_sources.size(); ++s) {
-    write_sigma_csv(dir / kErrorBudgetDir / (file_safe(result.budget_sources[s]) + ".csv"),
-                    result.state_names, result.t_s,
-                    result.budget_variance[s].cwiseMax(0.0).cwiseSqrt());
-  }
+  // One file per source (tens of MB for a 3 h run, mostly number formatting): written by up
+  // to two threads, the first failure rethrown.
+  const std::size_t sources = result.budget_sources.size();
+  std::atomic<std::size_t> next{0};
+  std::vector<std::exception_ptr> errors(sources);
+  const auto write_sources = [&] {
+    for (std::size_t s; (s = next++) < sources;) {
+      try {
+        write_sigma_csv(dir / kErrorBudgetDir / (file_safe(result.budget_sources[s]) + ".csv"), result.state_names,
+                        result.t_s, result.budget_variance[s].cwiseMax(0.0).cwiseSqrt());
+      } catch (...) {
+        errors[s] = std::current_exception();
+      }
+    }
+  };
+  std::thread helper(write_sources);
+  write_sources();
+  helper.join();
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
 }
 
 namespace {
