@@ -14,4 +14,5 @@
 #include <pntfuse/state_block.hpp>
 #include <pntfuse/strapdown.hpp>
 #include <pntfuse/types.hpp>
+#include <pntfuse/value_calls.hpp>
 #include <pntfuse/version.hpp>
