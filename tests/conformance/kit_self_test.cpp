@@ -31,7 +31,7 @@ std::string failures_of(const std::function<void()>& f) {
 // Two-state oscillator-like block: x1' = x2, x2' = −ω² x1 + w.
 class ToyBlock : public pntfuse::StateBlock {
  public:
-  enum class Flaw { none, first_order_phi, qd_terms_missing, p0_terms_wrong, duplicate_names, caches_qd };
+  enum class Flaw { none, first_order_phi, qd_terms_missing, p0_terms_wrong, duplicate_names, caches_qd, nonlinear, nonlinear_wrong_phi };
   explicit ToyBlock(Flaw flaw = Flaw::none) : flaw_(flaw) {}
   void configure(const pntfuse::ConfigNode& config) override { sigma_ = config.positive("sigma"); }
   std::vector<std::string> state_names() const override {
@@ -44,6 +44,18 @@ class ToyBlock : public pntfuse::StateBlock {
     auto P0 = initial_covariance();
     if (flaw_ == Flaw::p0_terms_wrong) P0(1, 1) *= 2.0;
     return {{"initial", P0}};
+  }
+  // nonlinear: x⁺ = Φ x + (0.01 x1², 0), Jacobian Φ at 0; nonlinear_wrong_phi adds 0.1 x2 to x1⁺,
+  // which Φ does not have.
+  bool has_nonlinear_dynamics() const override {
+    return flaw_ == Flaw::nonlinear || flaw_ == Flaw::nonlinear_wrong_phi;
+  }
+  void propagate_state(const pntfuse::NavSolution& ref, double t0, double t1, const Eigen::VectorXd& x,
+                       Eigen::VectorXd& y) const override {
+    pntfuse::DiscreteDynamics d;
+    StateBlock::generate_dynamics(ref, t0, t1, false, d);
+    y = d.Phi * x;
+    y(0) += 0.01 * x(0) * x(0) + (flaw_ == Flaw::nonlinear_wrong_phi ? 0.1 * x(1) : 0.0);
   }
   std::optional<pntfuse::ContinuousModel> continuous_model(const pntfuse::NavSolution&) const override {
     pntfuse::ContinuousModel model;
@@ -222,6 +234,9 @@ TEST(ConformanceKit, CatchesBrokenStateBlocks) {
   EXPECT_NE(failures(ToyBlock::Flaw::duplicate_names).find("appears twice"), std::string::npos);
   EXPECT_NE(failures(ToyBlock::Flaw::caches_qd).find("into a workspace holding an earlier model"), std::string::npos);
   EXPECT_EQ(failures(ToyBlock::Flaw::none), "");
+  EXPECT_EQ(failures(ToyBlock::Flaw::nonlinear), "");
+  EXPECT_NE(failures(ToyBlock::Flaw::nonlinear_wrong_phi).find("central differences of propagate_state"),
+            std::string::npos);
 }
 
 TEST(ConformanceKit, CatchesBrokenProcessors) {

@@ -514,6 +514,35 @@ void check_state_block(const StateBlock& block, const BlockChecks& checks) {
         if (reused.Qd_terms[t].Q != dyn.Qd_terms[t].Q || reused.Qd_terms[t].source != dyn.Qd_terms[t].source)
           ADD_FAILURE() << "generate_dynamics() into a used workspace: Qd term " << t << " differs from a fresh one";
 
+    // Nonlinear dynamics: Φ must be the Jacobian of propagate_state() at the error-state origin
+    // (central differences, steps of 1e-6 of each state's initial σ).
+    if (block.has_nonlinear_dynamics()) {
+      Eigen::VectorXd step(n);
+      for (Eigen::Index i = 0; i < n; ++i) step(i) = 1e-6 * (P0(i, i) > 0 ? std::sqrt(P0(i, i)) : 1.0);
+      const auto f = [&](const Eigen::VectorXd& x) {
+        Eigen::VectorXd y;
+        block.propagate_state(ref, ref.t_s, ref.t_s + dt, x, y);
+        if (y.size() != n) throw std::runtime_error("propagate_state returned " + std::to_string(y.size()) + " states");
+        return y;
+      };
+      try {
+        const Eigen::MatrixXd J = central_jacobian(f, Eigen::VectorXd::Zero(n), step);
+        for (Eigen::Index i = 0; i < n; ++i)
+          for (Eigen::Index j = 0; j < n; ++j) {
+            const double bound = checks.rel_tol * (std::abs(J(i, j)) + step(i) / step(j));
+            if (!(std::abs(dyn.Phi(i, j) - J(i, j)) <= bound)) {
+              ADD_FAILURE() << "Phi(" << names[i] << ", " << names[j] << ") = " << dyn.Phi(i, j)
+                            << " but central differences of propagate_state give " << J(i, j) << " (tolerance "
+                            << bound << ")";
+              i = n;
+              break;
+            }
+          }
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << "propagate_state: " << e.what();
+      }
+    }
+
     const std::optional<ContinuousModel> model = block.continuous_model(ref);
     if (!model) continue;
     if (!expect_size("F", model->F, n, n)) continue;

@@ -108,8 +108,8 @@ struct BlockChecks {
 // state_names() unique and sized like Φ, initial covariance and its terms (sizes, symmetric
 // PSD, Σ terms == P0, unique sources), generate_dynamics() (sizes, Qd symmetric PSD,
 // Σ Qd_terms == Qd, split and unsplit agree, a NaN-filled workspace overwritten like a fresh
-// one) and, when continuous_model() exists, Φ and Qd
-// against an RK4 integral of the continuous model.
+// one), with nonlinear dynamics Φ against central differences of propagate_state(), and, when
+// continuous_model() exists, Φ and Qd against an RK4 integral of the continuous model.
 void check_state_block(const StateBlock& block, const BlockChecks& checks);
 
 // ---- (c) configuration -----------------------------------------------------------------------
