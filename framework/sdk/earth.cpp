@@ -4,16 +4,16 @@
 
 namespace pntfuse::earth {
 
-double meridian_radius_m(double lat_rad) {
-  const double s = std::sin(lat_rad);
-  const double d = 1.0 - kEccentricitySq * s * s;
+double meridian_radius_m(const Latitude& lat) {
+  const double d = 1.0 - kEccentricitySq * lat.sin * lat.sin;
   return kSemiMajorAxis_m * (1.0 - kEccentricitySq) / (d * std::sqrt(d));
 }
+double meridian_radius_m(double lat_rad) { return meridian_radius_m(Latitude(lat_rad)); }
 
-double transverse_radius_m(double lat_rad) {
-  const double s = std::sin(lat_rad);
-  return kSemiMajorAxis_m / std::sqrt(1.0 - kEccentricitySq * s * s);
+double transverse_radius_m(const Latitude& lat) {
+  return kSemiMajorAxis_m / std::sqrt(1.0 - kEccentricitySq * lat.sin * lat.sin);
 }
+double transverse_radius_m(double lat_rad) { return transverse_radius_m(Latitude(lat_rad)); }
 
 namespace {
 // Constants of Groves (2.134) and (2.140)-(2.141), shared by gravity_ned and its partials.
@@ -26,18 +26,19 @@ double m_ratio() {
 }
 }  // namespace
 
-Eigen::Vector3d gravity_ned(double lat_rad, double alt_m) {
+Eigen::Vector3d gravity_ned(const Latitude& lat, double alt_m) {
   // Somigliana surface gravity, Groves (2.134); height dependence, Groves (2.140)-(2.141).
-  const double s2 = std::sin(lat_rad) * std::sin(lat_rad);
+  const double s2 = lat.sin * lat.sin;
   const double g0 = kGammaEquator_m_s2 * (1.0 + kSomiglianaK * s2) / std::sqrt(1.0 - kEccentricitySq * s2);
   const double R0 = kSemiMajorAxis_m;
   const double m = m_ratio();
   const double g_down =
       g0 * (1.0 - 2.0 / R0 * (1.0 + kFlattening * (1.0 - 2.0 * s2) + m) * alt_m +
             3.0 / (R0 * R0) * alt_m * alt_m);
-  const double g_north = kGNorthPerMetre * alt_m * std::sin(2.0 * lat_rad);
+  const double g_north = kGNorthPerMetre * alt_m * std::sin(2.0 * lat.rad);
   return {g_north, 0.0, g_down};
 }
+Eigen::Vector3d gravity_ned(double lat_rad, double alt_m) { return gravity_ned(Latitude(lat_rad), alt_m); }
 
 GravityPartials gravity_ned_partials(double lat_rad, double alt_m) {
   const double s2 = std::sin(lat_rad) * std::sin(lat_rad);
@@ -62,14 +63,18 @@ GravityPartials gravity_ned_partials(double lat_rad, double alt_m) {
   return p;
 }
 
-Eigen::Vector3d omega_ie_n(double lat_rad) {
-  return {kOmegaIe_rad_s * std::cos(lat_rad), 0.0, -kOmegaIe_rad_s * std::sin(lat_rad)};
+Eigen::Vector3d omega_ie_n(const Latitude& lat) {
+  return {kOmegaIe_rad_s * lat.cos, 0.0, -kOmegaIe_rad_s * lat.sin};
 }
+Eigen::Vector3d omega_ie_n(double lat_rad) { return omega_ie_n(Latitude(lat_rad)); }
 
+Eigen::Vector3d omega_en_n(const Latitude& lat, double alt_m, const Eigen::Vector3d& v_ned) {
+  const double RN = meridian_radius_m(lat) + alt_m;
+  const double RE = transverse_radius_m(lat) + alt_m;
+  return {v_ned.y() / RE, -v_ned.x() / RN, -v_ned.y() * std::tan(lat.rad) / RE};
+}
 Eigen::Vector3d omega_en_n(double lat_rad, double alt_m, const Eigen::Vector3d& v_ned) {
-  const double RN = meridian_radius_m(lat_rad) + alt_m;
-  const double RE = transverse_radius_m(lat_rad) + alt_m;
-  return {v_ned.y() / RE, -v_ned.x() / RN, -v_ned.y() * std::tan(lat_rad) / RE};
+  return omega_en_n(Latitude(lat_rad), alt_m, v_ned);
 }
 
 Eigen::Vector3d ned_offset_m(double lat_a_rad, double lon_a_rad, double alt_a_m, double lat_b_rad,

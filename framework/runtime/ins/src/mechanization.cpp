@@ -18,12 +18,12 @@ IntervalTerms interval_terms(const NavSolution& start, const MechanizationHistor
     alt_m += half * history.alt_m_s;
     v_ned += half * history.v_ned_dot;
   }
-  const Eigen::Vector3d w_ie = earth::omega_ie_n(lat_rad);
-  const Eigen::Vector3d w_en = earth::omega_en_n(lat_rad, alt_m, v_ned);
+  const earth::Latitude lat(lat_rad);
+  const Eigen::Vector3d w_ie = earth::omega_ie_n(lat);
+  const Eigen::Vector3d w_en = earth::omega_en_n(lat, alt_m, v_ned);
   IntervalTerms terms;
   terms.zeta_n = (w_ie + w_en) * dt_s;
-  terms.dv_gravity_coriolis_n =
-      (earth::gravity_ned(lat_rad, alt_m) - (2.0 * w_ie + w_en).cross(v_ned)) * dt_s;
+  terms.dv_gravity_coriolis_n = (earth::gravity_ned(lat, alt_m) - (2.0 * w_ie + w_en).cross(v_ned)) * dt_s;
   return terms;
 }
 
@@ -99,15 +99,15 @@ Eigen::Matrix3d update_attitude(const Eigen::Matrix3d& C_b_n, const Eigen::Vecto
 void update_position(const NavSolution& before, NavSolution& after, double dt_s) {
   const double half = 0.5 * dt_s;
   after.alt_m = before.alt_m - half * (before.v_ned.z() + after.v_ned.z());
-  const double RN = earth::meridian_radius_m(before.lat_rad);
-  const double RE_before = earth::transverse_radius_m(before.lat_rad);
+  const earth::Latitude lat_before(before.lat_rad);
+  const double RN = earth::meridian_radius_m(lat_before);
+  const double RE_before = earth::transverse_radius_m(lat_before);
   after.lat_rad = before.lat_rad + half * (before.v_ned.x() / (RN + before.alt_m) +
                                            after.v_ned.x() / (RN + after.alt_m));
-  const double RE_after = earth::transverse_radius_m(after.lat_rad);
-  after.lon_rad =
-      before.lon_rad +
-      half * (before.v_ned.y() / ((RE_before + before.alt_m) * std::cos(before.lat_rad)) +
-              after.v_ned.y() / ((RE_after + after.alt_m) * std::cos(after.lat_rad)));
+  const earth::Latitude lat_after(after.lat_rad);
+  const double RE_after = earth::transverse_radius_m(lat_after);
+  after.lon_rad = before.lon_rad + half * (before.v_ned.y() / ((RE_before + before.alt_m) * lat_before.cos) +
+                                           after.v_ned.y() / ((RE_after + after.alt_m) * lat_after.cos));
 }
 
 void record_history(MechanizationHistory& history, const NavSolution& before,
