@@ -1,48 +1,17 @@
 // pntfuse run: resolve the scenario and run its mode into the output directory.
 #include "command.hpp"
+#include "sigint.hpp"
 
 #include <pntfuse/runtime/modes.hpp>
 #include <pntfuse/runtime/output.hpp>
 #include <pntfuse/runtime/scenario.hpp>
 
-#include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <optional>
 
 namespace pntfuse::cli {
 
 namespace {
-
-std::atomic<bool> g_interrupted{false};
-extern "C" void on_sigint(int) { g_interrupted.store(true); }
-
-// Exit code of a run stopped by SIGINT (128 + SIGINT, the shell convention), outputs written.
-constexpr int kInterrupted = 130;
-
-// While alive, SIGINT asks the run to stop (Monte Carlo writes the runs completed so far)
-// instead of killing the process; a second SIGINT kills it (SA_RESETHAND). The previous
-// handler is restored afterwards.
-class SigintGuard {
- public:
-  SigintGuard() {
-    g_interrupted.store(false);
-    struct sigaction action {};
-    action.sa_handler = on_sigint;
-    action.sa_flags = SA_RESETHAND;
-    sigemptyset(&action.sa_mask);
-    installed_ = sigaction(SIGINT, &action, &previous_) == 0;
-  }
-  ~SigintGuard() {
-    if (installed_) sigaction(SIGINT, &previous_, nullptr);
-  }
-  SigintGuard(const SigintGuard&) = delete;
-  SigintGuard& operator=(const SigintGuard&) = delete;
-
- private:
-  struct sigaction previous_ {};
-  bool installed_ = false;
-};
 
 int run(const std::vector<std::string>& argv) {
   const ParsedArgs args =
@@ -68,7 +37,7 @@ int run(const std::vector<std::string>& argv) {
   options.threads = jobs >= 0 ? jobs : resolved.scenario.monte_carlo.threads;
   options.progress = host.level != LogLevel::error;
   options.logger = &host.logger;
-  options.stop = &g_interrupted;
+  options.stop = &SigintGuard::interrupted();
   // The output location is bad input found before any computation, not a late I/O failure.
   std::optional<runtime::OutputDirectory> out_dir;
   try {
@@ -81,13 +50,13 @@ int run(const std::vector<std::string>& argv) {
   try {
     runtime::run_scenario(resolved, options);
   } catch (const std::exception& e) {
-    if (!g_interrupted.load()) throw;
+    if (!SigintGuard::interrupted().load()) throw;
     std::fflush(stdout);
     std::fprintf(stderr, "error: interrupted: %s\n", e.what());
     return kInterrupted;
   }
   out_dir->keep();
-  if (g_interrupted.load()) {
+  if (SigintGuard::interrupted().load()) {
     host.logger.warn("interrupted (SIGINT): outputs written to " + options.output_dir.string() +
                      " describe the part that was computed");
     return kInterrupted;

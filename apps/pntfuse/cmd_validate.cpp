@@ -3,6 +3,7 @@
 
 #include <pntfuse/runtime/run_plan.hpp>
 #include <pntfuse/runtime/scenario.hpp>
+#include <pntfuse/runtime/study.hpp>
 #include <pntfuse/runtime/trajectory.hpp>
 
 #include <cstdio>
@@ -15,6 +16,13 @@ int validate(const std::vector<std::string>& argv) {
   const ParsedArgs args = parse_args(argv, {{"--set", "", true}});
   const std::string file = one_positional(args, "scenario file");
   Host host(args);
+  if (runtime::is_study_file(file)) {
+    const runtime::Study study = runtime::load_study(file, args.all("--set"));
+    const runtime::StudySummary summary = runtime::validate_study(study, host.logger);
+    std::printf("ok: study %s: %zu cases, %zu search and sensitivity evaluations to start with\n", study.name.c_str(),
+                summary.cases, summary.evaluations);
+    return 0;
+  }
   runtime::Scenario scenario = runtime::load_scenario(file, args.all("--set"));
   runtime::check_input_files(scenario);
   if (scenario.trajectory.duration_s) runtime::check_scenario_sizes(scenario, *scenario.trajectory.duration_s);
@@ -33,8 +41,8 @@ int validate(const std::vector<std::string>& argv) {
 
 }  // namespace
 
-PNTFUSE_COMMAND("validate", "validate SCENARIO.yaml [--set key.path=value ...] [-v|-q]",
-                "parse the scenario, load and configure its plugins, check its files; run nothing",
+PNTFUSE_COMMAND("validate", "validate SCENARIO.yaml|STUDY.yaml [--set key.path=value ...] [-v|-q]",
+                "check a scenario (plugins, files) or every case of a study; run nothing",
                 "  --set K=V         override a scenario key before reading it (repeatable), e.g.\n"
                 "                    --set measurements[1].sigma=0.1 --set fusion.strategy=ukf\n",
                 validate, 20)

@@ -52,6 +52,7 @@ class CovarianceDriver {
   void epoch(Eigen::Index row, std::size_t) {
     const Eigen::MatrixXd& P = engine_.strategy().covariance();
     result_.sigma.row(row) = P.diagonal().cwiseMax(0.0).cwiseSqrt().transpose();
+    result_.horizontal.record(row, P);
     if (!budget_) return;
     if (result_.budget_variance.size() < budget_->num_sources()) {
       // Process-noise sources appear with the first propagation that has them: zero before.
@@ -85,6 +86,7 @@ CovarianceResult run_covariance_analysis(const RunPlan& plan, const Trajectory& 
   result.state_names = plan.layout->state_names();
   result.t_s = plan.epoch_times_s;
   result.sigma.resize(static_cast<Eigen::Index>(plan.epoch_times_s.size()), plan.layout->num_states());
+  result.horizontal = HorizontalCovariance::for_states(result.state_names, result.t_s.size());
   CovarianceDriver driver(plan, truth, engine, error_budget, result);
   result.counts = walk_timeline(plan, engine, driver);
   result.final_covariance = engine.strategy().covariance();

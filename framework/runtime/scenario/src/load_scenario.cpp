@@ -191,16 +191,6 @@ void require_regular_file(const fs::path& given, const std::string& what, std::u
   if (::access(file.c_str(), R_OK) != 0) fail("cannot open " + what + " '" + file.string() + "': " + errno_text(errno));
 }
 
-YAML::Node read_document(const fs::path& file) {
-  require_regular_file(file, "scenario file", kMaxScenarioBytes,
-                       [&](const std::string& why) { throw ConfigError(file.string(), "", why); });
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw ConfigError(file.string(), "", "cannot open scenario file: " + errno_text(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return detail::parse_scenario_document(text.str(), file.string());
-}
-
 }  // namespace
 
 namespace {
@@ -309,8 +299,24 @@ std::string directory_name(const std::string& name) {
 
 Scenario read_scenario(const YAML::Node& yaml, const fs::path& file);
 
-Scenario finish_loading(YAML::Node yaml, const fs::path& file, const std::vector<std::string>& overrides) {
-  for (const std::string& o : overrides) detail::apply_override(yaml, o, file.string());
+// Keeps only the measurements whose labels are listed (a study's sensor pairing).
+void keep_measurements(YAML::Node& yaml, const std::vector<std::string>& labels) {
+  const YAML::Node list = yaml["measurements"];
+  if (!list.IsSequence()) return;
+  YAML::Node kept(YAML::NodeType::Sequence);
+  for (const YAML::Node& entry : list) {
+    const std::string label = entry.IsMap() && entry["label"] ? entry["label"].Scalar()
+                              : entry.IsMap() && entry["plugin"] ? entry["plugin"].Scalar() : "";
+    if (std::find(labels.begin(), labels.end(), label) != labels.end()) kept.push_back(entry);
+  }
+  yaml["measurements"] = kept;
+}
+
+Scenario finish_loading(YAML::Node yaml, const fs::path& file, const std::vector<std::string>& overrides,
+                        const std::vector<std::string>* measurement_labels) {
+  std::vector<std::string> paths;  // of the overrides, labels turned into indices
+  for (const std::string& o : overrides) paths.push_back(detail::apply_override(yaml, o, file.string()));
+  if (measurement_labels) keep_measurements(yaml, *measurement_labels);
   if (!overrides.empty()) {
     std::size_t count = 0;  // --set values are YAML too
     count_nodes(yaml, "--set", count);
@@ -325,10 +331,10 @@ Scenario finish_loading(YAML::Node yaml, const fs::path& file, const std::vector
     // A value that --set added has no line in the file: say where it came from.
     if (e.where() == file.string()) throw ConfigError("--set", e.key(), message);
     // A value --set replaced keeps the key's line; say that the value is the override's.
-    for (auto it = overrides.rbegin(); it != overrides.rend(); ++it) {
-      const std::string path = it->substr(0, it->find('='));
-      if (!path.empty() && (e.key() == path || e.key().rfind(path + ".", 0) == 0 || e.key().rfind(path + "[", 0) == 0))
-        throw ConfigError(e.where(), e.key(), message + " (value from --set '" + detail::excerpt(*it, 80) + "')");
+    for (std::size_t i = overrides.size(); i-- > 0;) {
+      const std::string& path = paths[i];
+      if (e.key() == path || e.key().rfind(path + ".", 0) == 0 || e.key().rfind(path + "[", 0) == 0)
+        throw ConfigError(e.where(), e.key(), message + " (value from --set '" + detail::excerpt(overrides[i], 80) + "')");
     }
     throw;
   }
@@ -337,13 +343,35 @@ Scenario finish_loading(YAML::Node yaml, const fs::path& file, const std::vector
 }  // namespace
 
 Scenario load_scenario(const fs::path& file, const std::vector<std::string>& overrides) {
-  return finish_loading(read_document(file), file, overrides);
+  return finish_loading(detail::parse_scenario_document(read_scenario_text(file), file.string()), file, overrides,
+                        nullptr);
 }
 
-Scenario load_scenario_text(const std::string& text, const fs::path& file, const std::vector<std::string>& overrides) {
+Scenario load_scenario_text(const std::string& text, const fs::path& file, const std::vector<std::string>& overrides,
+                            const std::vector<std::string>* measurement_labels) {
   if (text.size() > kMaxScenarioBytes)
     throw ConfigError(file.string(), "", "more than " + std::to_string(kMaxScenarioBytes) + " bytes");
-  return finish_loading(detail::parse_scenario_document(text, file.string()), file, overrides);
+  return finish_loading(detail::parse_scenario_document(text, file.string()), file, overrides, measurement_labels);
+}
+
+std::string read_scenario_text(const fs::path& file) {
+  require_regular_file(file, "scenario file", kMaxScenarioBytes,
+                       [&](const std::string& why) { throw ConfigError(file.string(), "", why); });
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw ConfigError(file.string(), "", "cannot open scenario file: " + errno_text(errno));
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::string canonical_key_path(const Scenario& scenario, const std::string& key_path) {
+  return detail::canonical_path(ConfigNodeAccess::impl(*scenario.document).node, key_path, scenario.file.string());
+}
+
+std::string scenario_value_text(const Scenario& scenario, const std::string& key_path) {
+  const auto& doc = ConfigNodeAccess::impl(*scenario.document);
+  return flow_text(ConfigNodeAccess::make(detail::value_at(doc.node, key_path, doc.file), doc.file, doc.base_dir,
+                                          key_path, nullptr));
 }
 
 namespace {

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <map>
+#include <optional>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -111,15 +112,49 @@ std::string seconds(double s) {
   return out.str();
 }
 
-std::string yaml_text(const ConfigNode& node) {
+// Marks every key under `node` as read: a shared instance read them when it was configured.
+void mark_read(const YAML::Node& node, const std::string& path, std::set<std::string>& used) {
+  if (node.IsMap()) {
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      const std::string child = join_path(path, it->first.Scalar());
+      used.insert(child);
+      mark_read(it->second, child, used);
+    }
+  } else if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      const std::string child = path + "[" + std::to_string(i) + "]";
+      used.insert(child);
+      mark_read(node[i], child, used);
+    }
+  }
+}
+
+// The instance of `previous` configured from the same text as `node` (same plugin and label), or null.
+template <class T, class Entry>
+std::shared_ptr<T> shared_instance(const std::vector<Entry>& previous_entries,
+                                   const std::vector<std::shared_ptr<T>>& previous_instances, const Entry& entry,
+                                   std::optional<std::size_t> only_index) {
+  for (std::size_t i = 0; i < previous_entries.size(); ++i) {
+    if (only_index && i != *only_index) continue;
+    const Entry& p = previous_entries[i];
+    if (p.plugin == entry.plugin && p.label == entry.label && flow_text(p.node) == flow_text(entry.node)) {
+      const auto& impl = ConfigNodeAccess::impl(entry.node);
+      mark_read(impl.node, impl.key_path, *impl.used);
+      return previous_instances[i];
+    }
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+std::string flow_text(const ConfigNode& node) {
   YAML::Emitter emitter;
   emitter.SetMapFormat(YAML::Flow);
   emitter.SetSeqFormat(YAML::Flow);
   emitter << ConfigNodeAccess::impl(node).node;
   return emitter.c_str();
 }
-
-}  // namespace
 
 void reject_unknown_keys(const ConfigNode& document) {
   const auto& impl = ConfigNodeAccess::impl(document);
@@ -136,7 +171,10 @@ void reject_unknown_keys(const ConfigNode& document) {
   throw ConfigError(first.where, first.path, message);
 }
 
-ResolvedScenario resolve_scenario(Scenario scenario, PluginLoader& loader, const Logger& logger) {
+ResolvedScenario resolve_scenario(Scenario scenario, PluginLoader& loader, const Logger& logger,
+                                  const ResolvedScenario* reuse) {
+  if (reuse && (reuse->scenario.file != scenario.file || reuse->scenario.plugin_paths != scenario.plugin_paths))
+    reuse = nullptr;
   if (!scenario.document) throw std::invalid_argument("resolve_scenario: scenario was not loaded from a file");
   for (const std::filesystem::path& dir : scenario.plugin_paths) {
     std::error_code ec;
@@ -149,9 +187,14 @@ ResolvedScenario resolve_scenario(Scenario scenario, PluginLoader& loader, const
   ResolvedScenario r;
 
   std::vector<BlockInfo> blocks;
+  bool blocks_shared = reuse != nullptr;
   for (const StateBlockEntry& e : scenario.state_blocks) {
     const auto library = open_plugin(loader, e.plugin, PluginKind::state_block, e.node, "plugin");
-    auto block = create_plugin<StateBlock>(*library, PluginContext{e.label, &logger, blocks}, e.node);
+    std::shared_ptr<StateBlock> block;
+    if (blocks_shared)
+      block = shared_instance(reuse->scenario.state_blocks, reuse->state_blocks, e, r.state_blocks.size());
+    blocks_shared = block != nullptr;
+    if (!block) block = create_plugin<StateBlock>(*library, PluginContext{e.label, &logger, blocks}, e.node);
     std::vector<std::string> names = block->state_names();
     const Eigen::MatrixXd P0 = block->initial_covariance();
     const auto n = static_cast<Eigen::Index>(names.size());
@@ -167,7 +210,11 @@ ResolvedScenario resolve_scenario(Scenario scenario, PluginLoader& loader, const
 
   for (const MeasurementEntry& e : scenario.measurements) {
     const auto library = open_plugin(loader, e.plugin, PluginKind::measurement_processor, e.node, "plugin");
-    auto processor = create_plugin<MeasurementProcessor>(*library, PluginContext{e.label, &logger, blocks}, e.node);
+    std::shared_ptr<MeasurementProcessor> processor;
+    if (blocks_shared && reuse->scenario.state_blocks.size() == scenario.state_blocks.size())
+      processor = shared_instance(reuse->scenario.measurements, reuse->measurements, e, std::nullopt);
+    if (!processor)
+      processor = create_plugin<MeasurementProcessor>(*library, PluginContext{e.label, &logger, blocks}, e.node);
     for (const std::string& label : processor->block_labels()) {
       const bool known = std::any_of(blocks.begin(), blocks.end(),
                                      [&](const BlockInfo& b) { return b.label == label; });
@@ -236,17 +283,17 @@ void log_scenario(const ResolvedScenario& r, const Logger& logger) {
   logger.debug(mc.str());
   for (std::size_t i = 0; i < r.state_blocks.size(); ++i)
     logger.debug("state block " + s.state_blocks[i].label + ": " + plugin_text(r.block_plugins[i]) + " " +
-                 r.block_plugins[i].version + ": " + yaml_text(s.state_blocks[i].node));
+                 r.block_plugins[i].version + ": " + flow_text(s.state_blocks[i].node));
   for (std::size_t i = 0; i < r.measurements.size(); ++i) {
     std::string windows;
     for (const TimeWindow& w : s.measurements[i].active)
       windows += " [" + seconds(w.from_s) + ", " + seconds(w.to_s) + "]";
     logger.debug("measurement " + s.measurements[i].label + ": " + plugin_text(r.measurement_plugins[i]) + " " +
-                 r.measurement_plugins[i].version + ": " + yaml_text(s.measurements[i].node) +
+                 r.measurement_plugins[i].version + ": " + flow_text(s.measurements[i].node) +
                  (windows.empty() ? "" : "; active" + windows));
   }
   logger.debug("fusion strategy: " + plugin_text(r.strategy_plugin) + " " + r.strategy_plugin.version +
-               (s.fusion.options ? ": options " + yaml_text(*s.fusion.options) : ""));
+               (s.fusion.options ? ": options " + flow_text(*s.fusion.options) : ""));
 }
 
 }  // namespace pntfuse::runtime

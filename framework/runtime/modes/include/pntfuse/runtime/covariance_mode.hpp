@@ -1,6 +1,7 @@
 #pragma once
 // Covariance-analysis mode: the error covariance of the whole run along the truth, no mean.
 // See docs/covariance-mode.md.
+#include <pntfuse/runtime/derived_quantities.hpp>
 #include <pntfuse/runtime/modes.hpp>
 #include <pntfuse/runtime/run_plan.hpp>
 #include <pntfuse/runtime/trajectory.hpp>
@@ -21,6 +22,7 @@ struct CovarianceResult {
   std::vector<std::string> budget_sources;
   std::vector<Eigen::MatrixXd> budget_variance;
   Eigen::MatrixXd final_covariance;       // N x N at the last epoch
+  HorizontalCovariance horizontal;        // N/E cross terms per epoch, for along/cross track
 };
 
 // Runs the covariance analysis (no I/O). `error_budget` turns the per-source recursion on.

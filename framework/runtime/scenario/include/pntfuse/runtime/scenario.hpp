@@ -102,9 +102,20 @@ struct Scenario {
 // separators, control characters and leading dots replaced by '_'.
 Scenario load_scenario(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
 // The same from text already in memory (`file` names it in messages and is the base of
-// relative paths); for tests and fuzzing.
+// relative paths); for studies, tests and fuzzing. With `measurement_labels`, only the
+// measurements with those labels are kept (after the overrides; a study's sensor pairing).
 Scenario load_scenario_text(const std::string& text, const std::filesystem::path& file,
-                            const std::vector<std::string>& overrides = {});
+                            const std::vector<std::string>& overrides = {},
+                            const std::vector<std::string>* measurement_labels = nullptr);
+// The text of a scenario file, with load_scenario's checks (a regular file, at most 16 MiB).
+std::string read_scenario_text(const std::filesystem::path& file);
+// The value at `key_path` (addressed as by --set: measurements[gps].sigma, state_blocks[0].imu)
+// of the loaded document, as flow YAML text. Throws ConfigError ("--set", key_path, why) when
+// the path does not exist, with a suggestion.
+std::string scenario_value_text(const Scenario& scenario, const std::string& key_path);
+// `key_path` with list entries addressed by index, as error messages name keys
+// (measurements[gps].sigma -> measurements[0].sigma). Throws like scenario_value_text.
+std::string canonical_key_path(const Scenario& scenario, const std::string& key_path);
 
 // Checks the files the scenario names before anything reads them: the truth file must be a
 // readable regular file. Throws ConfigError at `trajectory.file` naming the resolved path.
@@ -145,7 +156,15 @@ struct ResolvedScenario {
 // Loads every plugin (the scenario's plugin_paths first in the search path), attaches and
 // configures it, checks that processors only touch existing blocks, then rejects keys no one
 // read (unknown keys, with a suggestion). Throws ConfigError naming file:line:col and key.
-ResolvedScenario resolve_scenario(Scenario scenario, PluginLoader& loader, const Logger& logger);
+// With `reuse` (another resolution of the same scenario file with the same plugin_paths), plugin
+// entries whose configuration text is identical to one of its entries share that instance
+// instead of being configured again (a study's cases: one map and one IMU model loaded once);
+// state blocks only while every earlier block is shared, processors only when all blocks are.
+ResolvedScenario resolve_scenario(Scenario scenario, PluginLoader& loader, const Logger& logger,
+                                  const ResolvedScenario* reuse = nullptr);
+
+// The node as one line of flow YAML ({sigma: 0.03, interval: 1}), for logs and comparisons.
+std::string flow_text(const ConfigNode& node);
 
 // Throws ConfigError (file:line:col: key: unknown key ...) for the first key of `document` that
 // was never read; mentions how many more there are.
