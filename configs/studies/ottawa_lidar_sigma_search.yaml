@@ -11,3 +11,4 @@ metrics:
 requirements:
   - {metric: horiz_3s_max_after_outage_m, max: 50}
 search: {key: 'measurements[doppler_lidar].sigma', range: [0.003, 3], tolerance: 0.02, log: true}
+output: {dir: ../../out/ottawa-lidar-sigma-search}

@@ -12,3 +12,4 @@ vary:
 metrics:
   - {name: horiz_3s_end_m, quantity: horizontal_position, at: end, scale: 3}
   - {name: vel_h_1s_end_mps, quantity: horizontal_velocity, at: end}
+output: {dir: ../../out/ottawa-outage-start}

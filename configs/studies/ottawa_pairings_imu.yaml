@@ -20,3 +20,4 @@ metrics:
   - {name: heading_rms_rad, quantity: heading, rms_between: [3500, end]}
 requirements:
   - {metric: horiz_3s_max_after_outage_m, max: 50}
+output: {dir: ../../out/ottawa-pairings-imu}

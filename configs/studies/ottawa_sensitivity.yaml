@@ -33,3 +33,4 @@ sensitivity:
     - state_blocks[ins].initial_sigma.tilt
     - state_blocks[ins].initial_sigma.accel_bias
     - state_blocks[ins].initial_sigma.gyro_bias
+output: {dir: ../../out/ottawa-sensitivity}

@@ -138,8 +138,7 @@ std::shared_ptr<T> shared_instance(const std::vector<Entry>& previous_entries,
     if (only_index && i != *only_index) continue;
     const Entry& p = previous_entries[i];
     if (p.plugin == entry.plugin && p.label == entry.label && flow_text(p.node) == flow_text(entry.node)) {
-      const auto& impl = ConfigNodeAccess::impl(entry.node);
-      mark_read(impl.node, impl.key_path, *impl.used);
+      mark_all_read(entry.node);
       return previous_instances[i];
     }
   }
@@ -147,6 +146,11 @@ std::shared_ptr<T> shared_instance(const std::vector<Entry>& previous_entries,
 }
 
 }  // namespace
+
+void mark_all_read(const ConfigNode& node) {
+  const auto& impl = ConfigNodeAccess::impl(node);
+  mark_read(impl.node, impl.key_path, *impl.used);
+}
 
 std::string flow_text(const ConfigNode& node) {
   YAML::Emitter emitter;

@@ -84,6 +84,7 @@ StudyAxis read_axis(const ConfigNode& entry) {
     axis.numeric = true;
     for (std::size_t i = 0; i < values.size(); ++i) {
       const ConfigNode v = values.element(i);
+      mark_all_read(v);
       axis.numeric = axis.numeric && is_number(v);
       axis.values.push_back(flow_text(v));
       axis.value_locations.push_back(v.location());
@@ -181,7 +182,11 @@ Study load_study(const fs::path& file, const std::vector<std::string>& overrides
   if (root.has("set")) {
     const ConfigNode set = root.child("set");
     if (!set.is_map()) root.fail("set", "expected a map key.path -> value applied to every case");
-    for (const std::string& key : set.keys()) s.set.push_back(key + "=" + flow_text(set.child(key)));
+    for (const std::string& key : set.keys()) {
+      const ConfigNode value = set.child(key);
+      mark_all_read(value);
+      s.set.push_back(key + "=" + flow_text(value));
+    }
   }
   s.set.insert(s.set.end(), overrides.begin(), overrides.end());
   const std::string combine = root.string("combine", "grid");

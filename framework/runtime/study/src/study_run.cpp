@@ -91,7 +91,17 @@ struct Outcome {
 
 class Runner {
  public:
-  Runner(const Study& study, const Logger& logger) : study_(study), loader_(logger), base_text_(load_base_text()) {}
+  // The base with every measurement (study.set applied) is resolved first, so that cases of any
+  // pairing share its configured instances; when it is not valid alone, the first case is used.
+  Runner(const Study& study, const Logger& logger) : study_(study), loader_(logger), base_text_(load_base_text()) {
+    try {
+      Scenario base = load_scenario_text(base_text_, study_.base, study_.set);
+      check_input_files(base);
+      reference_ = std::make_unique<ResolvedScenario>(resolve_scenario(std::move(base), loader_, null_logger()));
+    } catch (const ConfigError&) {
+      reference_.reset();  // the cases' own checks report what is wrong
+    }
+  }
 
   // Loads, resolves and plans one evaluation (main thread: plugins load here). Bad input is a
   // ConfigError at the study key that made it, naming the case.

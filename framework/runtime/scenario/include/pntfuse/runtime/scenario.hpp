@@ -159,9 +159,14 @@ struct ResolvedScenario {
 // With `reuse` (another resolution of the same scenario file with the same plugin_paths), plugin
 // entries whose configuration text is identical to one of its entries share that instance
 // instead of being configured again (a study's cases: one map and one IMU model loaded once);
-// state blocks only while every earlier block is shared, processors only when all blocks are.
+// state blocks only while every earlier block is shared, processors when the blocks they see
+// (labels, plugins, state names) are the same.
 ResolvedScenario resolve_scenario(Scenario scenario, PluginLoader& loader, const Logger& logger,
                                   const ResolvedScenario* reuse = nullptr);
+
+// Marks every key below `node` as read (a value taken as a whole, or a plugin entry whose
+// configured instance is shared), so reject_unknown_keys passes it.
+void mark_all_read(const ConfigNode& node);
 
 // The node as one line of flow YAML ({sigma: 0.03, interval: 1}), for logs and comparisons.
 std::string flow_text(const ConfigNode& node);
