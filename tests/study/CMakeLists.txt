@@ -1,5 +1,5 @@
 # Trade studies: the derived quantities on a hand-made covariance (unit), and the real pntfuse
-# binary running studies on the figure-eight scenario against single runs of the same cases (e2e).
+# binary running studies on the figure-eight (and, for SIGINT, the Ottawa) scenario against single runs of the same cases (e2e).
 add_executable(study_unit_tests derived_quantities_test.cpp)
 target_link_libraries(study_unit_tests PRIVATE pntfuse_runtime_modes GTest::gtest_main pntfuse_warnings)
 gtest_discover_tests(study_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit)
@@ -10,7 +10,9 @@ target_compile_definitions(study_e2e_tests PRIVATE
   PNTFUSE_BINARY="$<TARGET_FILE:pntfuse>"
   PNTFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(study_e2e_tests pntfuse)
-foreach(dep pntfuse_plugin_pinson15_ned pntfuse_plugin_ekf pntfuse_plugin_altitude pntfuse_plugin_body_velocity)
+foreach(dep pntfuse_plugin_pinson15_ned pntfuse_plugin_fogm pntfuse_plugin_ekf pntfuse_plugin_position
+            pntfuse_plugin_altitude pntfuse_plugin_body_velocity pntfuse_plugin_magnetic_anomaly
+            truth_data ottawa_anomaly_map)
   if(TARGET ${dep})
     add_dependencies(study_e2e_tests ${dep})
   endif()

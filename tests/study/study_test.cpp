@@ -7,9 +7,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <csignal>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 namespace pntfuse::e2e {
 namespace {
@@ -253,6 +256,51 @@ sensitivity:
   const double hand = (h_plus - h_minus) / (std::log(1.05) - std::log(0.95));
   EXPECT_GT(hand, 0.0);  // a worse LiDAR, a larger error
   EXPECT_NEAR(std::stod(row.at("d_metric_d_ln_p")), hand, 1e-5 * std::abs(hand));
+}
+
+// Ctrl-C keeps the finished cases and marks the study partial; the next run runs only the rest
+// and ends with the table of an uninterrupted run. Ottawa cases (a fraction of a second each) so
+// that SIGINT, sent once the first case is recorded, lands while cases remain.
+TEST(Study, SigintKeepsFinishedCasesAndTheNextRunRunsOnlyTheRest) {
+  pntfuse::test::TempDir work;
+  const fs::path study = work.path() / "ottawa.yaml";
+  std::ofstream(study) << "name: ottawa\nbase: " << (kConfigs / "ottawa_magnav_lidar.yaml").string() << R"(
+set: {error_budget: false}
+vary:
+  - key: measurements[doppler_lidar].sigma
+    range: {from: 0.01, to: 1, steps: 12, log: true}
+metrics:
+  - {name: horiz_end, quantity: horizontal_position, at: end}
+)";
+  const std::string command = "'" + std::string(PNTFUSE_BINARY) + "' study '" + study.string() +
+                              "' -o out -j 1 -q > run.out 2> run.err & echo $! > pid; wait $!; echo $? > rc";
+  std::thread runner([&] { std::system(("cd '" + work.path().string() + "' && (" + command + ")").c_str()); });
+  const fs::path first = work.path() / "out" / "cases" / "001" / "case.json";
+  while (!fs::exists(first) && !fs::exists(work.path() / "rc")) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  const int pid = std::stoi(pntfuse::test::read_text(work.path() / "pid"));
+  ::kill(pid, SIGINT);
+  runner.join();
+  ASSERT_EQ(pntfuse::test::read_text(work.path() / "rc"), "130\n") << pntfuse::test::read_text(work.path() / "run.err");
+  const std::string json = pntfuse::test::read_text(work.path() / "out" / "study.json");
+  EXPECT_NE(json.find("\"partial\": true"), std::string::npos) << json;
+  std::size_t finished = 0, not_run = 0;
+  for (const auto& row : read_rows(work.path() / "out" / "study.csv")) {
+    finished += row.at("status") == "ok";
+    not_run += row.at("status") == "not_run";
+  }
+  ASSERT_GE(finished, 1u);
+  ASSERT_GE(not_run, 1u);
+  EXPECT_EQ(finished + not_run, 12u);
+
+  const auto rest = pntfuse("study '" + study.string() + "' -o out -j 2", work.path());
+  ASSERT_EQ(rest.exit_code, 0) << rest.err;
+  EXPECT_NE(rest.out.find("12 cases (" + std::to_string(not_run) + " run, " + std::to_string(finished) + " reused"),
+            std::string::npos)
+      << rest.out;
+  const auto fresh = pntfuse("study '" + study.string() + "' -o fresh -j 2", work.path());
+  ASSERT_EQ(fresh.exit_code, 0) << fresh.err;
+  EXPECT_EQ(pntfuse::test::read_text(work.path() / "out" / "study.csv"),
+            pntfuse::test::read_text(work.path() / "fresh" / "study.csv"));
 }
 
 }  // namespace

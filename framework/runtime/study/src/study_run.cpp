@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -257,9 +258,11 @@ Evaluation grid_evaluation(const Study& study, const StudyCase& c) {
 
 // Runs `jobs` on `threads` threads, in increasing order; results by index, so the outputs do not
 // depend on the thread count. A set stop flag starts no new job.
+// `done(i, outcome)` is called on the worker thread as each job finishes.
 std::vector<Outcome> run_all(const Runner& runner, const std::vector<const Prepared*>& jobs,
                              const std::vector<std::optional<fs::path>>& dirs, const StudyOptions& options,
-                             const std::string& label) {
+                             const std::string& label,
+                             const std::function<void(std::size_t, const Outcome&)>& done = nullptr) {
   std::vector<Outcome> outcomes(jobs.size());
   Progress progress(jobs.size(), label, options.progress);
   std::atomic<std::size_t> next{0};
@@ -269,6 +272,7 @@ std::vector<Outcome> run_all(const Runner& runner, const std::vector<const Prepa
       const std::size_t i = next.fetch_add(1);
       if (i >= jobs.size()) return;
       outcomes[i] = runner.run(*jobs[i], dirs[i]);
+      if (done) done(i, outcomes[i]);
       progress.advance();
     }
   };
@@ -506,14 +510,13 @@ StudySummary run_study(const Study& study, const StudyOptions& options) {
     job_case.push_back(c);
   }
   const Clock::time_point cases_started = Clock::now();
-  std::vector<Outcome> ran = run_all(runner, jobs, dirs, options, "study cases");
-  for (std::size_t j = 0; j < jobs.size(); ++j) {
+  // Each case is recorded as it finishes, so an interrupted study keeps it.
+  const std::vector<Outcome> ran = run_all(runner, jobs, dirs, options, "study cases", [&](std::size_t j, const Outcome& o) {
     const std::size_t c = job_case[j];
-    outcomes[c] = ran[j];
-    if (ran[j].status == Status::not_run) continue;
     write_case_json(options.output_dir / "cases" / w.cases[c].id / "case.json", study, w.cases[c].id,
-                    w.prepared[c]->hash, ran[j]);
-  }
+                    w.prepared[c]->hash, o);
+  });
+  for (std::size_t j = 0; j < jobs.size(); ++j) outcomes[job_case[j]] = ran[j];
   double case_time_s = 0.0;
   for (const Outcome& o : ran) case_time_s += o.run_time_s;
   const double cases_wall_s = seconds_since(cases_started);
