@@ -258,6 +258,25 @@ sensitivity:
   EXPECT_NEAR(std::stod(row.at("d_metric_d_ln_p")), hand, 1e-5 * std::abs(hand));
 }
 
+TEST(Study, AFailingCaseIsARowWithItsErrorNotTheEndOfTheStudy) {
+  pntfuse::test::TempDir work;
+  const fs::path study = write_study(work.path(), "fail", R"(vary:
+  - key: state_blocks[ins].initial_sigma.velocity
+    values: [1.0e+160, 3.0e-4]
+metrics:
+  - {name: horiz_end, quantity: horizontal_position, at: end}
+)");
+  const auto r = pntfuse("study '" + study.string() + "' -o out -q", work.path());
+  EXPECT_EQ(r.exit_code, 1);  // a runtime failure, after writing everything
+  const auto rows = read_rows(work.path() / "out" / "study.csv");
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].at("status"), "failed");
+  EXPECT_EQ(rows[0].at("horiz_end"), "");
+  EXPECT_NE(rows[0].at("error").find("non-finite"), std::string::npos);
+  EXPECT_EQ(rows[1].at("status"), "ok");
+  EXPECT_GT(std::stod(rows[1].at("horiz_end")), 0.0);
+}
+
 // Ctrl-C keeps the finished cases and marks the study partial; the next run runs only the rest
 // and ends with the table of an uninterrupted run. Ottawa cases (a fraction of a second each) so
 // that SIGINT, sent once the first case is recorded, lands while cases remain.
