@@ -1,4 +1,4 @@
-// bench_study [--study FILE] [-j N]: runs the study (default configs/studies/ottawa_pairings_imu.yaml)
+// bench_study [--study FILE] [-j N]: runs the study (default bench/study/ottawa_grid64.yaml)
 // into a fresh temporary directory and prints cases/s and the overhead: wall time minus the sum
 // of the cases' own run times, over that sum (with -j 1; with -j N over the sum divided by N).
 #include <pntfuse/runtime/spdlog_logger.hpp>
@@ -15,7 +15,7 @@
 
 int main(int argc, char** argv) {
   namespace fs = std::filesystem;
-  fs::path file = fs::path(PNTFUSE_SOURCE_DIR) / "configs/studies/ottawa_pairings_imu.yaml";
+  fs::path file = fs::path(PNTFUSE_SOURCE_DIR) / "bench/study/ottawa_grid64.yaml";
   int jobs = 1;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (std::strcmp(argv[i], "--study") == 0) file = argv[i + 1];
