@@ -39,13 +39,9 @@ int run(const std::vector<std::string>& argv) {
   options.logger = &host.logger;
   options.stop = &SigintGuard::interrupted();
   // The output location is bad input found before any computation, not a late I/O failure.
-  std::optional<runtime::OutputDirectory> out_dir;
-  try {
-    out_dir.emplace(options.output_dir);
-  } catch (const runtime::OutputPathError& e) {
-    if (output_option) throw UsageError(std::string("option -o: ") + e.what());
-    runtime::fail_at_output_dir(resolved.scenario, e.what());
-  }
+  const auto out_dir = open_output_dir(options.output_dir, output_option.has_value(), [&](const std::string& why) {
+    runtime::fail_at_output_dir(resolved.scenario, why);
+  });
   const SigintGuard guard;
   try {
     runtime::run_scenario(resolved, options);

@@ -6,7 +6,6 @@
 #include <pntfuse/runtime/study.hpp>
 
 #include <cstdio>
-#include <optional>
 #include <thread>
 
 namespace pntfuse::cli {
@@ -28,12 +27,9 @@ int study(const std::vector<std::string>& argv) {
   options.progress = host.level != LogLevel::error;
   options.logger = &host.logger;
   options.stop = &SigintGuard::interrupted();
-  std::optional<runtime::OutputDirectory> out_dir;
-  try {
-    out_dir.emplace(options.output_dir);
-  } catch (const runtime::OutputPathError& e) {
-    throw UsageError(std::string(output_option ? "option -o: " : "output.dir: ") + e.what());
-  }
+  const auto out_dir = open_output_dir(options.output_dir, output_option.has_value(), [&](const std::string& why) {
+    throw ConfigError(spec.output_location, spec.output_key, why);
+  });
   const SigintGuard guard;
   const runtime::StudySummary summary = runtime::run_study(spec, options);
   out_dir->keep();

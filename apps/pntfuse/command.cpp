@@ -131,4 +131,15 @@ void print_command_help(const Command& command) {
               "  -h, --help        this help\n");
 }
 
+std::unique_ptr<runtime::OutputDirectory> open_output_dir(const std::filesystem::path& dir, bool from_option,
+                                                          const std::function<void(const std::string&)>& fail) {
+  try {
+    return std::make_unique<runtime::OutputDirectory>(dir);
+  } catch (const runtime::OutputPathError& e) {
+    if (from_option) throw UsageError(std::string("option -o: ") + e.what());
+    fail(e.what());
+    throw;
+  }
+}
+
 }  // namespace pntfuse::cli

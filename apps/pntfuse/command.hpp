@@ -3,7 +3,11 @@
 // CMakeLists.txt) and registers itself with one PNTFUSE_COMMAND(...) line, so adding one
 // (e.g. cmd_plot.cpp) touches no other file.
 #include <pntfuse/logging.hpp>
+#include <pntfuse/runtime/output.hpp>
 #include <pntfuse/runtime/spdlog_logger.hpp>
+
+#include <filesystem>
+#include <functional>
 
 #include <map>
 #include <memory>
@@ -71,6 +75,12 @@ struct Host {
   LogLevel level;
   runtime::SpdlogLogger logger;
 };
+
+// The output directory, checked before any computation (runtime::OutputDirectory; remove it
+// unless keep() is called): a bad location is bad input, a UsageError for `-o` (from_option),
+// else whatever `fail(message)` throws (an error at the file's output key).
+std::unique_ptr<runtime::OutputDirectory> open_output_dir(const std::filesystem::path& dir, bool from_option,
+                                                          const std::function<void(const std::string&)>& fail);
 
 // Prints `pntfuse help <command>` text to stdout.
 void print_command_help(const Command& command);

@@ -258,6 +258,36 @@ sensitivity:
   EXPECT_NEAR(std::stod(row.at("d_metric_d_ln_p")), hand, 1e-5 * std::abs(hand));
 }
 
+TEST(Study, DerivedColumnsOfAPlainRun) {
+  pntfuse::test::TempDir work;
+  const RunOutput run = run_pntfuse(
+      kBase, work.path(), "derived",
+      "--set 'output.derived=[along_track_position, cross_track_position, horizontal_position, along_track_velocity]'");
+  const Table derived = read_csv(run.dir / "derived.csv");
+  ASSERT_EQ(derived.rows(), run.covariance.rows());
+  for (std::size_t r = 0; r < derived.rows(); ++r) {
+    const double h = std::hypot(run.covariance.col("ins.pos_n")[r], run.covariance.col("ins.pos_e")[r]);
+    EXPECT_NEAR(derived.col("horizontal_position")[r], h, 1e-8 * h);
+    const double a = derived.col("along_track_position")[r], c = derived.col("cross_track_position")[r];
+    EXPECT_NEAR(a * a + c * c, h * h, 1e-7 * h * h + 1e-30);
+  }
+  // The figure eight turns: the split between along and cross track changes along the way.
+  const auto& along = derived.col("along_track_position");
+  const auto& cross = derived.col("cross_track_position");
+  bool along_larger = false, cross_larger = false;
+  for (std::size_t r = 10; r < derived.rows(); ++r) {
+    along_larger = along_larger || along[r] > 1.05 * cross[r];
+    cross_larger = cross_larger || cross[r] > 1.05 * along[r];
+  }
+  EXPECT_TRUE(along_larger && cross_larger);
+
+  const auto bad = pntfuse("validate '" + kBase.string() + "' --set 'output.derived=[along_track_postion]'", work.path());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("output.derived[0]: unknown quantity 'along_track_postion' (did you mean 'along_track_position'?)"),
+            std::string::npos)
+      << bad.err;
+}
+
 TEST(Study, AFailingCaseIsARowWithItsErrorNotTheEndOfTheStudy) {
   pntfuse::test::TempDir work;
   const fs::path study = write_study(work.path(), "fail", R"(vary:

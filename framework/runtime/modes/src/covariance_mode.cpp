@@ -49,10 +49,10 @@ class CovarianceDriver {
   }
   void updates_done(std::size_t, bool) {}
 
-  void epoch(Eigen::Index row, std::size_t) {
+  void epoch(Eigen::Index row, std::size_t e) {
     const Eigen::MatrixXd& P = engine_.strategy().covariance();
     result_.sigma.row(row) = P.diagonal().cwiseMax(0.0).cwiseSqrt().transpose();
-    result_.horizontal.record(row, P);
+    if (result_.horizontal.recorded()) result_.horizontal.record(row, P, truth_.at(plan_.timeline[e].t_s));
     if (!budget_) return;
     if (result_.budget_variance.size() < budget_->num_sources()) {
       // Process-noise sources appear with the first propagation that has them: zero before.

@@ -9,6 +9,8 @@ void write_covariance_outputs(const RunPlan& plan, const CovarianceResult& resul
   const bool budget = !result.budget_sources.empty();
   write_sigma_csv(options.output_dir / kCovarianceCsv, result.state_names, result.t_s, result.sigma);
   if (budget) write_error_budget(options.output_dir, result);
+  if (!scenario.scenario.output.derived.empty())
+    write_derived_csv(options.output_dir / kDerivedCsv, result, scenario.scenario.output.derived);
 
   SummaryInputs summary(scenario, result.state_names, result.t_s, result.sigma, started);
   summary.counts = result.counts;

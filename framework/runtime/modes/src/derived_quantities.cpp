@@ -1,5 +1,7 @@
 #include <pntfuse/runtime/covariance_mode.hpp>
+#include <pntfuse/runtime/columns.hpp>
 #include <pntfuse/runtime/derived_quantities.hpp>
+#include <pntfuse/runtime/output.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -58,14 +60,15 @@ HorizontalCovariance HorizontalCovariance::for_states(const std::vector<std::str
   h.vel_e = idx[3];
   h.position_m2.resize(epochs);
   h.velocity_m2ps2.resize(epochs);
+  h.heading_rad.resize(epochs);
   return h;
 }
 
-void HorizontalCovariance::record(Eigen::Index row, const Eigen::MatrixXd& P) {
-  if (pos_n < 0) return;
+void HorizontalCovariance::record(Eigen::Index row, const Eigen::MatrixXd& P, const NavSolution& truth) {
   const auto r = static_cast<std::size_t>(row);
   position_m2[r] << P(pos_n, pos_n), P(pos_n, pos_e), P(pos_e, pos_n), P(pos_e, pos_e);
   velocity_m2ps2[r] << P(vel_n, vel_n), P(vel_n, vel_e), P(vel_e, vel_n), P(vel_e, vel_e);
+  heading_rad[r] = std::atan2(truth.C_b_n(1, 0), truth.C_b_n(0, 0));
 }
 
 const std::vector<std::string>& derived_quantity_names() {
@@ -94,8 +97,7 @@ std::string quantity_problem(const std::vector<std::string>& state_names, const 
          "along_track_velocity, cross_track_velocity";
 }
 
-std::vector<double> quantity_series(const CovarianceResult& result, const Trajectory& truth,
-                                    const std::string& quantity) {
+std::vector<double> quantity_series(const CovarianceResult& result, const std::string& quantity) {
   const auto epochs = static_cast<Eigen::Index>(result.t_s.size());
   std::vector<double> out(result.t_s.size());
   const auto column = std::find(result.state_names.begin(), result.state_names.end(), quantity);
@@ -111,8 +113,7 @@ std::vector<double> quantity_series(const CovarianceResult& result, const Trajec
     const auto& blocks = quantity.find("position") != std::string::npos ? result.horizontal.position_m2
                                                                          : result.horizontal.velocity_m2ps2;
     for (std::size_t r = 0; r < out.size(); ++r) {
-      const Eigen::Matrix3d& C = truth.at(result.t_s[r]).C_b_n;
-      const double heading_rad = std::atan2(C(1, 0), C(0, 0));  // body x axis in N/E
+      const double heading_rad = result.horizontal.heading_rad[r];
       const Eigen::Vector2d along_axis(std::cos(heading_rad), std::sin(heading_rad));
       const Eigen::Vector2d u = along ? along_axis : Eigen::Vector2d(-along_axis.y(), along_axis.x());
       out[r] = std::sqrt(std::max(0.0, u.dot(blocks[r] * u)));
@@ -126,6 +127,23 @@ std::vector<double> quantity_series(const CovarianceResult& result, const Trajec
     out[static_cast<std::size_t>(r)] = std::sqrt(variance);
   }
   return out;
+}
+
+void write_derived_csv(const std::filesystem::path& file, const CovarianceResult& result,
+                       const std::vector<std::string>& quantities) {
+  std::vector<std::vector<double>> series;
+  for (const std::string& q : quantities) series.push_back(quantity_series(result, q));
+  AtomicFile out(file);
+  std::vector<std::string> header{kTimeColumn};
+  header.insert(header.end(), quantities.begin(), quantities.end());
+  CsvWriter csv(out.stream(), header);
+  std::vector<double> row(header.size());
+  for (std::size_t r = 0; r < result.t_s.size(); ++r) {
+    row[0] = result.t_s[r];
+    for (std::size_t q = 0; q < series.size(); ++q) row[q + 1] = series[q][r];
+    csv.row(row);
+  }
+  out.commit();
 }
 
 }  // namespace pntfuse::runtime

@@ -1,3 +1,4 @@
+#include <pntfuse/runtime/derived_quantities.hpp>
 #include <pntfuse/runtime/plugin_call.hpp>
 #include <pntfuse/runtime/run_plan.hpp>
 
@@ -66,6 +67,17 @@ std::size_t the_inertial_block(const Scenario& s, const std::vector<std::shared_
   return inertial.front();
 }
 
+// output.derived: names the covariance outputs can compute.
+void check_derived_quantities(const Scenario& s, const std::vector<std::string>& state_names) {
+  if (s.output.derived.empty()) return;
+  const ConfigNode list = s.document->child("output").child("derived");
+  if (s.mode != Mode::covariance) s.document->child("output").fail("derived", "written by covariance mode only");
+  for (std::size_t i = 0; i < s.output.derived.size(); ++i) {
+    const std::string problem = quantity_problem(state_names, s.output.derived[i]);
+    if (!problem.empty()) throw ConfigError(list.element(i).location(), list.element(i).key_path(), problem);
+  }
+}
+
 }  // namespace
 
 RunPlan plan_run(const ResolvedScenario& scenario, const Trajectory& truth) {
@@ -88,6 +100,7 @@ RunPlan plan_run(const ResolvedScenario& scenario, const Trajectory& truth) {
   } catch (const std::invalid_argument& e) {
     throw ConfigError(s.file.string(), "state_blocks", e.what());
   }
+  check_derived_quantities(s, plan.layout->state_names());
   if (s.mode == Mode::monte_carlo) {
     plan.inertial_block = the_inertial_block(s, plan.blocks);
     check_imu_grid(s, plan.span);

@@ -442,6 +442,11 @@ Scenario read_scenario(const YAML::Node& yaml, const fs::path& file) {
     }
     s.output.plots = output->boolean("plots", s.output.plots);
     s.output.plot_format = one_of(*output, "plot_format", s.output.plot_format, {"png", "svg"});
+    if (output->has("derived")) {
+      const ConfigNode derived = output->child("derived");
+      if (!derived.is_sequence()) output->fail("derived", "expected a list of quantities, e.g. [along_track_position]");
+      for (std::size_t i = 0; i < derived.size(); ++i) s.output.derived.push_back(derived.element(i).as_string());
+    }
   }
   s.error_budget = root.boolean("error_budget", s.error_budget);
   return s;

@@ -62,7 +62,7 @@ const std::map<std::string, std::vector<std::string>>& host_keys() {
       {"measurements[]", {"plugin", "label", "interval", "active"}},
       {"measurements[].active[]", {"from", "to"}},
       {"monte_carlo", {"runs", "seed", "imu_rate", "saved_runs", "threads", "allow_divergence"}},
-      {"output", {"dir", "plots", "plot_format"}},
+      {"output", {"dir", "plots", "plot_format", "derived"}},
   };
   return keys;
 }

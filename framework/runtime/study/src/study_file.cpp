@@ -279,10 +279,16 @@ Study load_study(const fs::path& file, const std::vector<std::string>& overrides
     s.sensitivity = sens;
   }
   s.output_dir = (file.parent_path() / "out" / s.name).lexically_normal();
+  s.output_location = root.location("name");
+  s.output_key = "name";
   if (root.has("output")) {
     const ConfigNode output = root.child("output");
     if (!output.is_map()) root.fail("output", "expected a map {dir, cases, case_plots}");
-    if (output.has("dir")) s.output_dir = output.path("dir");
+    if (output.has("dir")) {
+      s.output_dir = output.path("dir");
+      s.output_location = output.location("dir");
+      s.output_key = "output.dir";
+    }
     if (output.has("cases")) s.case_outputs = output.boolean("cases");
     s.case_plots = output.boolean("case_plots", false);
   }

@@ -17,8 +17,7 @@ std::string number_text(double value);
 std::string metric_problem(const StudyMetric& metric, const RunPlan& plan);
 
 // The metric's value on one covariance run; first_exceeds gives +inf for "never".
-double evaluate_metric(const StudyMetric& metric, const CovarianceResult& result, const Trajectory& truth,
-                       double file_t0_s);
+double evaluate_metric(const StudyMetric& metric, const CovarianceResult& result, double file_t0_s);
 
 bool requirement_met(const StudyRequirement& requirement, double value);
 

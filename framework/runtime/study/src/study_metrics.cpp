@@ -43,8 +43,8 @@ std::string metric_problem(const StudyMetric& metric, const RunPlan& plan) {
   return "";
 }
 
-double evaluate_metric(const StudyMetric& m, const CovarianceResult& result, const Trajectory& truth, double t0_s) {
-  const std::vector<double> series = quantity_series(result, truth, m.quantity);
+double evaluate_metric(const StudyMetric& m, const CovarianceResult& result, double t0_s) {
+  const std::vector<double> series = quantity_series(result, m.quantity);
   const auto [first, last] = window_rows(m, result.t_s, t0_s);
   switch (m.reducer) {
     case Reducer::at: return m.scale * series[first];

@@ -145,7 +145,7 @@ class Runner {
       const Scenario& s = p.resolved.scenario;
       const CovarianceResult result = run_covariance_analysis(p.plan, *p.truth, s.error_budget);
       for (const StudyMetric& m : study_.metrics)
-        out.metrics.push_back(evaluate_metric(m, result, *p.truth, p.plan.span.file_t0_s));
+        out.metrics.push_back(evaluate_metric(m, result, p.plan.span.file_t0_s));
       if (dir) {
         RunOptions options;
         options.output_dir = *dir;

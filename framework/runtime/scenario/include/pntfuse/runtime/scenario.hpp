@@ -75,6 +75,7 @@ struct OutputOptions {
   std::filesystem::path dir;  // resolved relative to the scenario file; -o overrides
   bool plots = true;
   std::string plot_format = "png";  // png | svg
+  std::vector<std::string> derived;  // quantities of derived.csv (covariance mode), e.g. along_track_position
 };
 
 struct Scenario {

@@ -78,6 +78,7 @@ struct Study {
   std::optional<StudySearch> search;
   std::optional<StudySensitivity> sensitivity;
   std::filesystem::path output_dir;      // output.dir, default out/<name> beside the study file
+  std::string output_location, output_key;  // where output.dir (or the name giving out/<name>) is
   std::optional<bool> case_outputs;      // default: on for covariance, off for Monte Carlo
   bool case_plots = false;
 };
