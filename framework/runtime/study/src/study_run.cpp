@@ -76,6 +76,7 @@ struct Prepared {
   ResolvedScenario resolved;
   RunPlan plan;
   std::shared_ptr<const Trajectory> truth;
+  std::string truth_hash;  // of the truth file's content
   std::string hash;
 };
 
@@ -123,7 +124,9 @@ class Runner {
                           "the base scenario is mode monte_carlo; studies run covariance scenarios only so far");
       check_input_files(scenario);
       p->resolved = resolve_scenario(std::move(scenario), loader_, null_logger(), reference_.get());
-      p->truth = truth(p->resolved.scenario);
+      const TruthSlot& truth = truth_for(p->resolved.scenario);
+      p->truth = truth.truth;
+      p->truth_hash = truth.content_hash;
       p->plan = plan_run(p->resolved, *p->truth);
     } catch (const ConfigError& error) {
       throw relocate(error, e, canonical);
@@ -176,7 +179,13 @@ class Runner {
     }
   }
 
-  std::shared_ptr<const Trajectory> truth(const Scenario& s) {
+  struct TruthSlot {
+    std::shared_ptr<const Trajectory> truth;
+    std::string content_hash;
+  };
+
+  // Loaded once per distinct `trajectory` (file, smoothing, columns) and shared by the cases.
+  const TruthSlot& truth_for(const Scenario& s) {
     std::string key = s.trajectory.file.string() + "|" + std::to_string(s.trajectory.smoothing.half_window) + "|" +
                       std::to_string(s.trajectory.smoothing.degree);
     for (const auto& [name, column] : s.trajectory.columns) key += "|" + name + "=" + column;
@@ -189,8 +198,7 @@ class Runner {
       text << in.rdbuf();
       slot.content_hash = hex(fnv1a(kFnvBasis, text.str()));
     }
-    truth_hash_ = slot.content_hash;
-    return slot.truth;
+    return slot;
   }
 
   // The case's resolved scenario (document after overrides, plugin versions, truth content) and
@@ -203,7 +211,7 @@ class Runner {
     for (const LoadedPluginInfo& info : p.resolved.block_plugins) plugin(info);
     for (const LoadedPluginInfo& info : p.resolved.measurement_plugins) plugin(info);
     plugin(p.resolved.strategy_plugin);
-    h = fnv1a(h, truth_hash_);
+    h = fnv1a(h, p.truth_hash);
     for (const StudyMetric& m : study_.metrics) h = fnv1a(h, m.spec_text);
     h = fnv1a(h, study_.case_plots ? "plots" : "no plots");
     return hex(h);
@@ -229,19 +237,16 @@ class Runner {
                            what + error.what());
       }
     }
+    if (error.where() == "--set" && study_.search && error.key() == study_.search->key)
+      return ConfigError(study_.search->location, "search.key", study_.search->key + ": " + message);
     if (error.where() == "--set") return ConfigError(study_.base_location, "base", what + "--set: " + error.key() + ": " + message);
     return ConfigError(study_.base_location, "base", what + error.what());
   }
 
-  struct TruthSlot {
-    std::shared_ptr<const Trajectory> truth;
-    std::string content_hash;
-  };
   const Study& study_;
   PluginLoader loader_;
   std::string base_text_;
   std::map<std::string, TruthSlot> truths_;
-  std::string truth_hash_;
   std::unique_ptr<ResolvedScenario> reference_;  // the first resolution: its instances are shared
 };
 
@@ -443,13 +448,13 @@ StudyWork prepare_all(Runner& runner, const Study& study) {
     const Evaluation base{"base", "the base", study.set, nullptr, nullptr};
     const std::unique_ptr<Prepared> base_run = runner.prepare(base);
     for (std::size_t k = 0; k < s.keys.size(); ++k) {
+      const std::string where = s.key_locations[k], key = "sensitivity.keys[" + std::to_string(k) + "]";
       std::string value;
       try {
         value = scenario_value_text(base_run->resolved.scenario, s.keys[k]);
       } catch (const ConfigError& e) {
-        throw ConfigError(s.key_locations[k], "sensitivity.keys[" + std::to_string(k) + "]", s.keys[k] + ": " + message_of(e));
+        throw ConfigError(where, key, s.keys[k] + ": " + message_of(e));
       }
-      const std::string where = s.key_locations[k], key = "sensitivity.keys[" + std::to_string(k) + "]";
       w.sens_base.push_back(value);
       w.sens_minus.push_back(scaled_value(value, 1.0 - s.relative_step, where, key));
       w.sens_plus.push_back(scaled_value(value, 1.0 + s.relative_step, where, key));
@@ -677,6 +682,7 @@ StudySummary run_study(const Study& study, const StudyOptions& options) {
   json.key("vary").begin_array();
   for (const StudyAxis& a : study.vary) {
     json.begin_object().field(a.is_sensors() ? "sensors" : "key", a.column());
+    json.field("numeric", a.numeric).field("log", a.log);
     json.key("values").begin_array();
     for (const std::string& v : a.values) json.value(v);
     json.end_array();
