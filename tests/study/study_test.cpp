@@ -288,6 +288,38 @@ TEST(Study, DerivedColumnsOfAPlainRun) {
       << bad.err;
 }
 
+TEST(Study, MonteCarloCasesEqualSingleMonteCarloRuns) {
+  pntfuse::test::TempDir work;
+  const fs::path study = work.path() / "mc.yaml";
+  std::ofstream(study) << "name: mc\nbase: " << (kConfigs / "figure8_doppler_lidar_mc.yaml").string() << R"(
+set: {monte_carlo.runs: 12, monte_carlo.saved_runs: 0}
+vary:
+  - key: measurements[doppler_lidar].sigma
+    values: [0.03, 0.1]
+metrics:
+  - {name: horiz_end, quantity: horizontal_position, at: end}
+  - {name: horiz_end_filter, quantity: horizontal_position, at: end, source: filter}
+)";
+  const auto one = pntfuse("study '" + study.string() + "' -o j1 -j 1 -q", work.path());
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  const auto two = pntfuse("study '" + study.string() + "' -o j2 -j 2 -q", work.path());
+  ASSERT_EQ(two.exit_code, 0) << two.err;
+  EXPECT_EQ(pntfuse::test::read_text(work.path() / "j1" / "study.csv"), pntfuse::test::read_text(work.path() / "j2" / "study.csv"));
+  EXPECT_FALSE(fs::exists(work.path() / "j1" / "cases" / "001" / "monte_carlo.csv"));  // off for Monte Carlo
+  const auto rows = read_rows(work.path() / "j1" / "study.csv");
+  ASSERT_EQ(rows.size(), 2u);
+  for (const auto& row : rows) {
+    const RunOutput single = run_pntfuse(kConfigs / "figure8_doppler_lidar_mc.yaml", work.path(), "mc" + row.at("case"),
+                                         "-j 2 --set monte_carlo.runs=12 --set monte_carlo.saved_runs=0 "
+                                         "--set measurements[0].sigma=" + row.at("measurements[doppler_lidar].sigma"));
+    const Table mc = read_csv(single.dir / "monte_carlo.csv");
+    const double ensemble = std::hypot(mc.col("ins.pos_n.std").back(), mc.col("ins.pos_e.std").back());
+    const double filter = std::hypot(mc.col("ins.pos_n.sigma").back(), mc.col("ins.pos_e.sigma").back());
+    EXPECT_NEAR(std::stod(row.at("horiz_end")), ensemble, 1e-8 * ensemble);
+    EXPECT_NEAR(std::stod(row.at("horiz_end_filter")), filter, 1e-8 * filter);
+  }
+}
+
 TEST(Study, AFailingCaseIsARowWithItsErrorNotTheEndOfTheStudy) {
   pntfuse::test::TempDir work;
   const fs::path study = write_study(work.path(), "fail", R"(vary:

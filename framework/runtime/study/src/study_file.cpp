@@ -120,6 +120,9 @@ StudyMetric read_metric(const ConfigNode& node) {
   if (!identifier(m.name)) node.fail("name", "expected a metric name of letters, digits, '_' or '-'");
   m.quantity = node.string("quantity");
   m.scale = node.number("scale", 1.0);
+  const std::string source = node.string("source", "ensemble");
+  if (source != "ensemble" && source != "filter") node.fail("source", "expected ensemble or filter, got '" + source + "'");
+  m.source = source == "filter" ? MetricSource::filter : MetricSource::ensemble;
   if (!(m.scale > 0.0)) node.fail("scale", "expected a number > 0");
   static const std::vector<std::pair<std::string, Reducer>> windows = {
       {"max_between", Reducer::max}, {"min_between", Reducer::min}, {"rms_between", Reducer::rms},
@@ -155,7 +158,7 @@ StudyMetric read_metric(const ConfigNode& node) {
   }
   m.spec_text = m.name + ":" + m.quantity + ":" + reducer + ":" + number_text(m.from_s) + ":" +
                 (m.to_s ? number_text(*m.to_s) : "end") + ":" + (m.at_end ? "end" : "") + ":" +
-                number_text(m.threshold) + ":" + number_text(m.scale);
+                number_text(m.threshold) + ":" + number_text(m.scale) + ":" + source;
   return m;
 }
 

@@ -1,6 +1,7 @@
 #include "study_internal.hpp"
 
 #include <pntfuse/internal/config_node.hpp>
+#include <pntfuse/runtime/monte_carlo_mode.hpp>
 #include <pntfuse/runtime/output.hpp>
 #include <pntfuse/runtime/plugin_loader.hpp>
 #include <pntfuse/runtime/progress.hpp>
@@ -93,6 +94,8 @@ struct Outcome {
 
 class Runner {
  public:
+  bool monte_carlo() const { return monte_carlo_; }
+
   // The base with every measurement (study.set applied) is resolved first, so that cases of any
   // pairing share its configured instances; when it is not valid alone, the first case is used.
   Runner(const Study& study, const Logger& logger) : study_(study), loader_(logger), base_text_(load_base_text()) {
@@ -112,6 +115,7 @@ class Runner {
     std::vector<std::string> canonical(study_.vary.size());  // of the varied keys, for error locations
     try {
       Scenario scenario = load_scenario_text(base_text_, study_.base, e.overrides, e.sensors);
+      monte_carlo_ = scenario.mode == Mode::monte_carlo;
       for (std::size_t a = 0; a < study_.vary.size(); ++a) {
         try {
           if (!study_.vary[a].is_sensors()) canonical[a] = canonical_key_path(scenario, study_.vary[a].key);
@@ -119,9 +123,6 @@ class Runner {
           // the pairing left the entry out: its errors cannot come from this key
         }
       }
-      if (scenario.mode != Mode::covariance)
-        throw ConfigError(study_.base_location, "base",
-                          "the base scenario is mode monte_carlo; studies run covariance scenarios only so far");
       check_input_files(scenario);
       p->resolved = resolve_scenario(std::move(scenario), loader_, null_logger(), reference_.get());
       const TruthSlot& truth = truth_for(p->resolved.scenario);
@@ -132,7 +133,12 @@ class Runner {
       throw relocate(error, e, canonical);
     }
     for (const StudyMetric& m : study_.metrics) {
-      const std::string problem = metric_problem(m, p->plan);
+      std::string problem = metric_problem(m, p->plan);
+      if (problem.empty() && p->resolved.scenario.mode == Mode::covariance && m.source == MetricSource::filter)
+        problem = "source: filter is the Monte Carlo filters' own sigma; a covariance case has the covariance only";
+      if (problem.empty() && p->resolved.scenario.mode == Mode::monte_carlo &&
+          (m.quantity.rfind("along_track", 0) == 0 || m.quantity.rfind("cross_track", 0) == 0))
+        problem = "quantity: " + m.quantity + " needs the full N/E covariance, which Monte Carlo cases do not keep";
       if (!problem.empty()) throw ConfigError(m.location, m.key_path, "case " + e.id + " (" + e.description + "): " + problem);
     }
     p->hash = hash(*p);
@@ -146,14 +152,17 @@ class Runner {
     const Clock::time_point started = Clock::now();
     try {
       const Scenario& s = p.resolved.scenario;
-      const CovarianceResult result = run_covariance_analysis(p.plan, *p.truth, s.error_budget);
-      for (const StudyMetric& m : study_.metrics)
-        out.metrics.push_back(evaluate_metric(m, result, p.plan.span.file_t0_s));
+      RunOptions options;
+      if (dir) options.output_dir = *dir;
+      options.progress = false;
+      if (s.mode == Mode::monte_carlo) {
+        run_monte_carlo_case(p, dir.has_value(), options, started, out);
+      } else {
+        const CovarianceResult result = run_covariance_analysis(p.plan, *p.truth, s.error_budget);
+        for (const StudyMetric& m : study_.metrics) out.metrics.push_back(evaluate_metric(m, result, p.plan.span.file_t0_s));
+        if (dir) write_covariance_outputs(p.plan, result, options, started);
+      }
       if (dir) {
-        RunOptions options;
-        options.output_dir = *dir;
-        options.progress = false;
-        write_covariance_outputs(p.plan, result, options, started);
         PlotOptions plots;
         plots.enabled = study_.case_plots;
         plots.format = parse_plot_format(s.output.plot_format);
@@ -167,6 +176,28 @@ class Runner {
     }
     out.run_time_s = seconds_since(started);
     return out;
+  }
+
+  // One Monte Carlo case: the ensemble on one thread (cases run in parallel), metrics on the
+  // ensemble std or the filters' own sigma; its outputs (with the covariance analysis of the
+  // case, as `run` writes them, but no runs/) when asked.
+  void run_monte_carlo_case(const Prepared& p, bool write, const RunOptions& options, Clock::time_point started,
+                            Outcome& out) const {
+    MonteCarloSettings settings;
+    settings.threads = 1;
+    const MonteCarloResult mc = run_monte_carlo(p.plan, *p.truth, settings);
+    if (!mc.diverged.empty() && !p.resolved.scenario.monte_carlo.allow_divergence)
+      throw std::runtime_error("monte carlo: " + std::to_string(mc.diverged.size()) + " of " +
+                               std::to_string(mc.runs_completed) + " runs diverged (first: run " +
+                               std::to_string(mc.diverged.front().run) + ": " + mc.diverged.front().reason + ")");
+    CovarianceResult ensemble;  // the quantities' sigma table: no cross terms
+    ensemble.state_names = mc.state_names;
+    ensemble.t_s = mc.t_s;
+    for (const StudyMetric& m : study_.metrics) {
+      ensemble.sigma = m.source == MetricSource::filter ? mc.sigma : mc.std;
+      out.metrics.push_back(evaluate_metric(m, ensemble, p.plan.span.file_t0_s));
+    }
+    if (write) write_monte_carlo_outputs(p.plan, run_covariance_analysis(p.plan, *p.truth, false), mc, options, started);
   }
 
 
@@ -248,6 +279,7 @@ class Runner {
   std::string base_text_;
   std::map<std::string, TruthSlot> truths_;
   std::unique_ptr<ResolvedScenario> reference_;  // the first resolution: its instances are shared
+  bool monte_carlo_ = false;                     // the cases are Monte Carlo ensembles
 };
 
 std::string describe(const Study& study, const StudyCase& c) {
@@ -499,7 +531,7 @@ StudySummary run_study(const Study& study, const StudyOptions& options) {
               number_text(std::round(setup_s * 1000) / 1000) + " s to load and check)");
 
   // Grid cases: finished ones (same hash) are kept, the others run.
-  const bool case_outputs = study.case_outputs.value_or(true);
+  const bool case_outputs = study.case_outputs.value_or(!runner.monte_carlo());
   std::vector<Outcome> outcomes(w.grid.size());
   std::vector<const Prepared*> jobs;
   std::vector<std::optional<fs::path>> dirs;

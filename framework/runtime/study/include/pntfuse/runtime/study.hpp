@@ -29,6 +29,8 @@ struct StudyAxis {
 };
 
 enum class Reducer { at, max, min, rms, mean, first_exceeds };
+// Monte Carlo cases: the ensemble std of the estimation error, or the filters' own sigma.
+enum class MetricSource { ensemble, filter };
 
 struct StudyMetric {
   std::string name;
@@ -39,6 +41,7 @@ struct StudyMetric {
   bool at_end = false;
   double threshold = 0.0;    // first_exceeds
   double scale = 1.0;
+  MetricSource source = MetricSource::ensemble;
   std::string location;
   std::string key_path;
   std::string spec_text;     // canonical text, part of a case's hash
