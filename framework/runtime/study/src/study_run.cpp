@@ -244,7 +244,8 @@ class Runner {
     plugin(p.resolved.strategy_plugin);
     h = fnv1a(h, p.truth_hash);
     for (const StudyMetric& m : study_.metrics) h = fnv1a(h, m.spec_text);
-    h = fnv1a(h, study_.case_plots ? "plots" : "no plots");
+    const bool outputs = study_.case_outputs.value_or(p.resolved.scenario.mode == Mode::covariance);
+    h = fnv1a(h, std::string(outputs ? "outputs" : "no outputs") + (study_.case_plots ? ", plots" : ""));
     return hex(h);
   }
 
