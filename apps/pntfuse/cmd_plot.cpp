@@ -41,13 +41,18 @@ int plot(const std::vector<std::string>& argv) {
   const std::string out_dir = one_positional(args, "output directory");
   const runtime::PlotOptions options = plot_options(args);
   Host host(args);
-  return report_exit_code([&] { runtime::plot_run(out_dir, options, host.logger); });
+  return report_exit_code([&] {
+    if (std::filesystem::exists(std::filesystem::path(out_dir) / "study.json"))
+      runtime::plot_study(out_dir, options, host.logger);  // a `pntfuse study` directory
+    else
+      runtime::plot_run(out_dir, options, host.logger);
+  });
 }
 
 }  // namespace
 
 PNTFUSE_COMMAND("plot", "plot OUTDIR [--format png|svg] [--width PX] [--height PX] [--no-html]",
-                "re-draw the figures (OUTDIR/plots/) and OUTDIR/report.html of an earlier run",
+                "re-draw the figures (OUTDIR/plots/) and OUTDIR/report.html of an earlier run (study.html of a study)",
                 kPlotOptionHelp, plot, 40)
 
 }  // namespace pntfuse::cli

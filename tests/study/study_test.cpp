@@ -320,6 +320,53 @@ metrics:
   }
 }
 
+bool starts_with_png_signature(const fs::path& file) {
+  const std::string bytes = pntfuse::test::read_text(file).substr(0, 8);
+  return bytes == std::string("\x89PNG\r\n\x1a\n", 8);
+}
+
+TEST(Study, PlotsMetricVsNumericKeyAndTornadoInStudyHtml) {
+  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) GTEST_SKIP() << "gnuplot not installed";
+  pntfuse::test::TempDir work;
+  const fs::path study = write_study(work.path(), "plots", R"(vary:
+  - key: measurements[doppler_lidar].sigma
+    range: {from: 0.01, to: 0.3, steps: 4, log: true}
+  - key: state_blocks[ins].imu
+    values: [hg9900, hg1700]
+metrics:
+  - {name: horiz_3s_max, quantity: horizontal_position, max_between: [0, end], scale: 3}
+requirements:
+  - {metric: horiz_3s_max, max: 5}
+sensitivity:
+  keys:
+    - measurements[doppler_lidar].sigma
+    - state_blocks[ins].initial_sigma.velocity
+)");
+  const auto r = pntfuse("study '" + study.string() + "' -o out -q", work.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const fs::path plots = work.path() / "out" / "plots";
+  const fs::path vs_key = plots / "study_horiz_3s_max_vs_measurements_doppler_lidar__sigma.png";
+  const fs::path tornado = plots / "study_sensitivity_horiz_3s_max.png";
+  ASSERT_TRUE(fs::exists(vs_key));
+  ASSERT_TRUE(fs::exists(tornado));
+  EXPECT_TRUE(starts_with_png_signature(vs_key));
+  EXPECT_TRUE(starts_with_png_signature(tornado));
+  EXPECT_FALSE(fs::exists(plots / "study_horiz_3s_max_vs_state_blocks_ins__imu.png"));  // not numeric
+  const std::string html = pntfuse::test::read_text(work.path() / "out" / "study.html");
+  std::size_t images = 0;
+  for (std::size_t at = html.find("data:image/png;base64,"); at != std::string::npos; at = html.find("data:image/png;base64,", at + 1))
+    ++images;
+  EXPECT_EQ(images, 2u);
+  EXPECT_NE(html.find("<td>state_blocks[ins].initial_sigma.velocity</td><td>[3.0e-4, 3.0e-4, 3.0e-4]</td>"),
+            std::string::npos);  // a quoted list cell of sensitivity.csv read back whole
+
+  fs::remove_all(plots);
+  const auto again = pntfuse("plot out -q", work.path());
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_TRUE(fs::exists(vs_key));
+  EXPECT_TRUE(fs::exists(tornado));
+}
+
 TEST(Study, AFailingCaseIsARowWithItsErrorNotTheEndOfTheStudy) {
   pntfuse::test::TempDir work;
   const fs::path study = write_study(work.path(), "fail", R"(vary:

@@ -384,4 +384,145 @@ std::vector<Figure> compare_figures(const std::vector<RunData>& runs,
   return figures;
 }
 
+namespace {
+
+// A CSV of the study directory: its header and rows of text cells.
+struct TextTable {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::size_t column(const std::string& name) const {
+    const auto it = std::find(header.begin(), header.end(), name);
+    return it == header.end() ? header.size() : static_cast<std::size_t>(it - header.begin());
+  }
+};
+
+TextTable read_table(const fs::path& file) {
+  TextTable t;
+  auto rows = read_text_csv(file);
+  if (rows.empty()) return t;
+  t.header = rows.front();
+  t.rows.assign(rows.begin() + 1, rows.end());
+  return t;
+}
+
+bool number_cell(const std::string& text, double& value) {
+  char* end = nullptr;
+  value = std::strtod(text.c_str(), &end);
+  return !text.empty() && end == text.c_str() + text.size() && std::isfinite(value);
+}
+
+// Metric against one numeric varied key: a line per combination of the other varied keys.
+Figure metric_figure(const TextTable& cases, const YAML::Node& axis, const std::vector<std::string>& others,
+                     const std::string& metric, const YAML::Node& requirement) {
+  const std::string key = axis["key"].as<std::string>();
+  Figure fig;
+  fig.name = "study_" + file_stem(metric) + "_vs_" + file_stem(key);
+  fig.title = metric + " vs " + key;
+  fig.caption = fig.title + (others.empty() ? "" : ", one line per " + [&] {
+    std::string o;
+    for (const std::string& k : others) o += (o.empty() ? "" : " × ") + k;
+    return o;
+  }());
+  fig.xlabel = key;
+  fig.log_x = axis["log"] && axis["log"].as<bool>();
+  Panel panel;
+  panel.title = metric;
+  panel.ylabel = metric;
+  panel.shaded = false;
+  const std::size_t x_col = cases.column(key), y_col = cases.column(metric), status = cases.column("status");
+  std::map<std::string, Line> lines;  // by the other keys' values
+  std::vector<std::string> order;
+  double x_min = INFINITY, x_max = -INFINITY;
+  for (const auto& row : cases.rows) {
+    double x = 0.0, y = 0.0;
+    if (row.size() <= std::max({x_col, y_col, status}) || row[status] != "ok" || !number_cell(row[x_col], x) ||
+        !number_cell(row[y_col], y))
+      continue;
+    std::string title;
+    for (const std::string& k : others) title += (title.empty() ? "" : ", ") + k + "=" + row[cases.column(k)];
+    if (!lines.count(title)) order.push_back(title);
+    Line& line = lines[title];
+    line.title = title;
+    line.x.push_back(x);
+    line.y.push_back(y);
+    x_min = std::min(x_min, x);
+    x_max = std::max(x_max, x);
+  }
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    Line& line = lines[order[i]];
+    line.style = std::string("with linespoints lc rgb '") + palette(i) + "' lw 2 pt 7 ps 0.6";
+    panel.lines.push_back(line);
+  }
+  if (requirement && std::isfinite(x_min))
+    for (const char* bound : {"max", "min"})
+      if (requirement[bound]) {
+        Line limit;
+        limit.x = {x_min, x_max};
+        limit.y = {requirement[bound].as<double>(), requirement[bound].as<double>()};
+        limit.title = std::string("requirement ") + bound;
+        limit.style = style("#000000", 1.5, 2);
+        panel.lines.push_back(limit);
+      }
+  fig.panels.push_back(std::move(panel));
+  return fig;
+}
+
+// Tornado chart: d metric / d ln p per key, largest magnitude on top (as horizontal-ish bars
+// drawn as boxes over the ranked keys).
+Figure tornado_figure(const TextTable& sens, const std::string& metric) {
+  Figure fig;
+  fig.name = "study_sensitivity_" + file_stem(metric);
+  fig.title = "Sensitivity of " + metric;
+  fig.caption = fig.title + ": d " + metric + " / d ln p per key, ranked (central differences)";
+  fig.xlabel = "key (rank)";
+  Panel panel;
+  panel.title = "d " + metric + " / d ln p";
+  panel.ylabel = "d " + metric + " / d ln p";
+  panel.shaded = false;
+  Line bars;
+  bars.style = std::string("with boxes fs solid 0.85 lc rgb '") + palette(0) + "'";
+  const std::size_t m = sens.column("metric"), key = sens.column("key"), d = sens.column("d_metric_d_ln_p");
+  for (const auto& row : sens.rows) {
+    double v = 0.0;
+    if (row.size() <= std::max({m, key, d}) || row[m] != metric || !number_cell(row[d], v)) continue;
+    panel.xtics.emplace_back(static_cast<double>(bars.x.size()), row[key]);
+    bars.x.push_back(static_cast<double>(bars.x.size()));
+    bars.y.push_back(v);
+  }
+  fig.xrange = std::make_pair(-0.6, static_cast<double>(bars.x.size()) - 0.4);
+  panel.lines.push_back(std::move(bars));
+  fig.panels.push_back(std::move(panel));
+  return fig;
+}
+
+}  // namespace
+
+std::vector<Figure> study_figures(const fs::path& dir, const YAML::Node& study) {
+  std::vector<Figure> figures;
+  const TextTable cases = read_table(dir / "study.csv");
+  std::vector<std::string> metrics;
+  for (const YAML::Node& m : study["metrics"]) metrics.push_back(m["name"].as<std::string>());
+  std::map<std::string, YAML::Node> requirements;
+  for (const YAML::Node& r : study["requirements"]) requirements[r["metric"].as<std::string>()] = r;
+  std::vector<std::string> columns;  // of the varied keys
+  for (const YAML::Node& a : study["vary"]) columns.push_back(a["key"] ? a["key"].as<std::string>() : "sensors");
+  for (const YAML::Node& a : study["vary"]) {
+    if (!a["key"] || !a["numeric"] || !a["numeric"].as<bool>() || a["values"].size() < 2) continue;
+    std::vector<std::string> others;
+    for (const std::string& c : columns)
+      if (c != a["key"].as<std::string>()) others.push_back(c);
+    for (const std::string& metric : metrics)
+      figures.push_back(metric_figure(cases, a, others, metric, requirements.count(metric) ? requirements[metric] : YAML::Node()));
+  }
+  if (fs::exists(dir / "sensitivity.csv")) {
+    const TextTable sens = read_table(dir / "sensitivity.csv");
+    for (const std::string& metric : metrics) figures.push_back(tornado_figure(sens, metric));
+  }
+  // A metric that is `never` or failed everywhere has nothing to draw.
+  figures.erase(std::remove_if(figures.begin(), figures.end(),
+                               [](const Figure& f) { return f.panels.front().lines.empty() || f.panels.front().lines.front().x.empty(); }),
+                figures.end());
+  return figures;
+}
+
 }  // namespace pntfuse::runtime::report_detail

@@ -310,4 +310,40 @@ std::string compare_report_html(const std::vector<RunData>& runs,
   return h.str();
 }
 
+namespace {
+
+// A CSV file of the study directory as an HTML table (nothing when it is absent).
+std::string csv_table(const fs::path& file, const std::string& heading) {
+  if (!fs::exists(file)) return "";
+  const auto rows = read_text_csv(file);
+  std::ostringstream h;
+  h << "<h2>" << html_escape(heading) << " (<code>" << html_escape(file.filename().string()) << "</code>)</h2>\n<table>";
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    h << "<tr>";
+    for (const std::string& cell : rows[r]) h << (r == 0 ? "<th>" : "<td>") << html_escape(cell) << (r == 0 ? "</th>" : "</td>");
+    h << "</tr>";
+  }
+  h << "</table>\n";
+  return h.str();
+}
+
+}  // namespace
+
+std::string study_report_html(const fs::path& dir, const YAML::Node& study, const std::vector<HtmlFigure>& figures,
+                              PlotFormat format) {
+  const std::string name = study["name"] ? study["name"].as<std::string>() : dir.filename().string();
+  std::ostringstream h;
+  h << head("pntfuse study — " + name);
+  h << "<h1>" << html_escape(name) << "</h1>\n<p>Study file <code>" << html_escape(compact(study["study_file"]))
+    << "</code>, base <code>" << html_escape(compact(study["base"])) << "</code>: " << html_escape(compact(study["cases"]))
+    << " cases (" << html_escape(compact(study["ran"])) << " run, " << html_escape(compact(study["reused"]))
+    << " reused, " << html_escape(compact(study["failed"])) << " failed, " << html_escape(compact(study["not_run"]))
+    << " not run)" << (study["partial"] && study["partial"].as<bool>() ? "; <b>partial</b>" : "") << ".</p>\n";
+  h << csv_table(dir / "study.csv", "Cases") << csv_table(dir / "search.csv", "Requirement search")
+    << csv_table(dir / "sensitivity.csv", "Sensitivity");
+  h << figures_html(figures, format);
+  h << "</body></html>\n";
+  return h.str();
+}
+
 }  // namespace pntfuse::runtime::report_detail

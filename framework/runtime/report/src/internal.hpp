@@ -114,6 +114,7 @@ struct Figure {
   std::string caption;
   std::string xlabel;
   std::optional<std::pair<double, double>> xrange;
+  bool log_x = false;
   int rows = 1, cols = 1;
   std::vector<Panel> panels;
   std::vector<Shade> shades;  // in x units
@@ -154,6 +155,11 @@ std::vector<Figure> compare_figures(const std::vector<RunData>& runs,
                                     const std::vector<std::string>& states,
                                     const PlotOptions& options);
 
+// Figures of a study directory (study.json, study.csv, sensitivity.csv): each metric against
+// each numeric varied key, one line per combination of the other keys, the requirement as a
+// dashed line; a tornado chart per metric of sensitivity.csv.
+std::vector<Figure> study_figures(const fs::path& dir, const YAML::Node& study);
+
 // Quantity and display unit of a state ("pos_n" → position, m, scale 1).
 struct Unit {
   std::string quantity;  // "position", "velocity", "tilt", "accel bias", "gyro bias", ...
@@ -170,6 +176,8 @@ struct HtmlFigure {
 };
 std::string run_report_html(const RunData& run, const std::vector<HtmlFigure>& figures,
                             PlotFormat format);
+std::string study_report_html(const fs::path& dir, const YAML::Node& study, const std::vector<HtmlFigure>& figures,
+                              PlotFormat format);
 std::string compare_report_html(const std::vector<RunData>& runs,
                                 const std::vector<std::string>& states,
                                 const std::vector<HtmlFigure>& figures, PlotFormat format);

@@ -210,6 +210,23 @@ std::optional<PlotResult> plot_run_if_enabled(const std::filesystem::path& out_d
   }
 }
 
+PlotResult plot_study(const std::filesystem::path& study_dir, const PlotOptions& options, const Logger& logger) {
+  const auto start = std::chrono::steady_clock::now();
+  const fs::path gnuplot = require_gnuplot(options.gnuplot);
+  const YAML::Node study = parse_json_file(study_dir / "study.json");
+  const auto figures = study_figures(study_dir, study);
+  PlotResult result;
+  const auto html = render_all(figures, study_dir / "plots", gnuplot, options, logger, result);
+  if (options.write_html) {
+    result.html = study_dir / "study.html";
+    write_file_atomic(result.html, study_report_html(study_dir, study, html, options.format));
+  }
+  result.wall_time_s = seconds_since(start);
+  logger.info("study plots: " + std::to_string(result.figures.size()) + " figures in " +
+              (study_dir / "plots").string() + (options.write_html ? " and study.html" : ""));
+  return result;
+}
+
 PlotResult compare_runs(const std::vector<std::filesystem::path>& run_dirs,
                         const std::filesystem::path& out_dir, const CompareOptions& options,
                         const Logger& logger) {

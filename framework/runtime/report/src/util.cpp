@@ -71,10 +71,31 @@ void for_each_line(const std::string& text, F&& f) {
   }
 }
 
+// Fields separated by ','; a field in double quotes may hold ',' and "" for '"' (study.csv
+// errors and list values).
 std::vector<std::string> split_fields(std::string_view line) {
   std::vector<std::string> fields;
   std::size_t pos = 0;
   while (true) {
+    if (pos < line.size() && line[pos] == '"') {
+      std::string field;
+      std::size_t i = pos + 1;
+      for (; i < line.size(); ++i) {
+        if (line[i] != '"') {
+          field += line[i];
+        } else if (i + 1 < line.size() && line[i + 1] == '"') {
+          field += '"';
+          ++i;
+        } else {
+          break;
+        }
+      }
+      fields.push_back(field);
+      const std::size_t comma = line.find(',', i);
+      if (comma == std::string_view::npos) break;
+      pos = comma + 1;
+      continue;
+    }
     const std::size_t comma = line.find(',', pos);
     fields.push_back(trim(line.substr(pos, comma == std::string_view::npos ? line.size() - pos
                                                                            : comma - pos)));

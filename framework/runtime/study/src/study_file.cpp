@@ -286,7 +286,7 @@ Study load_study(const fs::path& file, const std::vector<std::string>& overrides
   s.output_key = "name";
   if (root.has("output")) {
     const ConfigNode output = root.child("output");
-    if (!output.is_map()) root.fail("output", "expected a map {dir, cases, case_plots}");
+    if (!output.is_map()) root.fail("output", "expected a map {dir, cases, case_plots, plots}");
     if (output.has("dir")) {
       s.output_dir = output.path("dir");
       s.output_location = output.location("dir");
@@ -294,6 +294,7 @@ Study load_study(const fs::path& file, const std::vector<std::string>& overrides
     }
     if (output.has("cases")) s.case_outputs = output.boolean("cases");
     s.case_plots = output.boolean("case_plots", false);
+    s.plots = output.boolean("plots", true);
   }
   reject_unknown_keys(root);
   return s;

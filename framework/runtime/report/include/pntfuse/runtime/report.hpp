@@ -72,6 +72,14 @@ std::optional<PlotResult> plot_run_if_enabled(const std::filesystem::path& out_d
                                               const PlotOptions& options,
                                               const Logger& logger = null_logger());
 
+// Draws the figures of a study directory (pntfuse study) into STUDY_DIR/plots/ and writes
+// STUDY_DIR/study.html (the table of study.csv, search.csv and sensitivity.csv, the figures):
+// each metric against each numeric varied key (one line per combination of the other varied
+// keys, requirements as dashed lines, a log axis for log ranges) and a tornado chart of the
+// sensitivities. Throws like plot_run.
+PlotResult plot_study(const std::filesystem::path& study_dir, const PlotOptions& options,
+                      const Logger& logger = null_logger());
+
 struct CompareOptions {
   PlotOptions plot;
   // States to overlay, as `<label>.<state>` names or globs with `*` (e.g. "ins.pos_*");

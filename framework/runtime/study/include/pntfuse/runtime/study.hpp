@@ -84,6 +84,7 @@ struct Study {
   std::string output_location, output_key;  // where output.dir (or the name giving out/<name>) is
   std::optional<bool> case_outputs;      // default: on for covariance, off for Monte Carlo
   bool case_plots = false;
+  bool plots = true;                     // output.plots: plots/ and study.html of the study
 };
 
 // Reads and checks the study file (not the cases). Throws ConfigError (file:line:col: key: ...).
