@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <boost/math/distributions/chi_squared.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -113,11 +114,12 @@ void Accumulator::finish(MonteCarloResult& result) const {
 }  // namespace monte_carlo
 
 std::pair<double, double> chi_square_band95(double dof) {
-  // Wilson–Hilferty: χ²_p(k) ≈ k (1 − 2/(9k) + z_p √(2/(9k)))³, z_0.975 = 1.959963984540054.
-  const double z = 1.959963984540054;
-  const double a = 2.0 / (9.0 * dof);
-  auto q = [&](double zp) { return dof * std::pow(std::max(0.0, 1.0 - a + zp * std::sqrt(a)), 3); };
-  return {q(-z), q(z)};
+  // The dof rarely changes from one epoch to the next; the quantile costs microseconds.
+  thread_local std::pair<double, std::pair<double, double>> last{0.0, {0.0, 0.0}};
+  if (dof == last.first) return last.second;
+  const boost::math::chi_squared chi2(dof);
+  last = {dof, {boost::math::quantile(chi2, 0.025), boost::math::quantile(chi2, 0.975)}};
+  return last.second;
 }
 
 }  // namespace pntfuse::runtime

@@ -95,8 +95,8 @@ void write_monte_carlo_outputs(const RunPlan& plan, const CovarianceResult& anal
 void run_monte_carlo_mode(const RunPlan& plan, const Trajectory& truth, const RunOptions& options,
                           std::chrono::steady_clock::time_point started);
 
-// Central 95% interval [χ²_0.025(k), χ²_0.975(k)] of a chi-square with k > 0 degrees of
-// freedom, Wilson–Hilferty approximation (relative error < 1e-3 for k >= 10).
+// Central 95% interval [χ²_0.025(k), χ²_0.975(k)] of a chi-square with k > 0 (not necessarily
+// integer) degrees of freedom: the exact quantiles (Boost.Math).
 std::pair<double, double> chi_square_band95(double dof);
 
 }  // namespace pntfuse::runtime
