@@ -28,7 +28,9 @@ where="$(field where)"
 
 cd "$work" || exit 1
 if [ -f "$case_dir/gen.sh" ]; then
-  bash "$case_dir/gen.sh" || fail "gen.sh failed"
+  # gen.sh may start from the built plugins: $PNTFUSE_PLUGIN_DIR.
+  PNTFUSE_PLUGIN_DIR="$(dirname "$(find "$(dirname "$binary")/.." -path '*/pntfuse/plugins/position.so' | head -n 1)")" \
+    bash "$case_dir/gen.sh" || fail "gen.sh failed"
 fi
 # Memory is bounded by ulimit -v except under AddressSanitizer (it reserves terabytes of
 # shadow address space): PNTFUSE_BAD_INPUT_VMEM_KB=0 turns the limit off (default 4 GiB).

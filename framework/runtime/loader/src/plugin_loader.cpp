@@ -6,10 +6,13 @@
 #include <boost/dll/shared_library.hpp>
 
 #include <dlfcn.h>
+#include <elf.h>
 
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
+#include <cstring>
+#include <fstream>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -48,6 +51,50 @@ std::string eigen_version_text(std::uint32_t v) {
 
 std::string describe(const std::string& name, const fs::path& file) {
   return "plugin '" + name + "' (" + file.string() + ")";
+}
+
+#if defined(__x86_64__)
+constexpr Elf64_Half kHostMachine = EM_X86_64;
+constexpr const char* kHostMachineName = "x86-64";
+#elif defined(__aarch64__)
+constexpr Elf64_Half kHostMachine = EM_AARCH64;
+constexpr const char* kHostMachineName = "AArch64";
+#else
+constexpr Elf64_Half kHostMachine = EM_NONE;  // not checked: dlopen says so
+constexpr const char* kHostMachineName = "this machine's";
+#endif
+
+// What dlopen would trip over, checked first: dlopen maps the load segments of a file cut short
+// (a half-copied plugin) and the process dies of SIGBUS on the missing pages. Empty when the
+// file is a complete 64-bit little-endian shared object of this machine's architecture.
+std::string elf_problem(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return "cannot read it";
+  std::error_code ec;
+  const auto size = static_cast<std::uint64_t>(fs::file_size(file, ec));
+  if (ec) return "cannot read its size: " + ec.message();
+  Elf64_Ehdr header{};
+  if (size < 4 || !in.read(reinterpret_cast<char*>(&header), std::min<std::uint64_t>(size, sizeof header)) ||
+      std::memcmp(header.e_ident, ELFMAG, SELFMAG) != 0)
+    return "not an ELF file (no ELF magic number at its start)";
+  if (size < sizeof header) return "truncated: " + std::to_string(size) + " bytes, shorter than an ELF header";
+  if (header.e_ident[EI_CLASS] != ELFCLASS64 || header.e_ident[EI_DATA] != ELFDATA2LSB ||
+      (kHostMachine != EM_NONE && header.e_machine != kHostMachine) || header.e_type != ET_DYN)
+    return std::string("not a 64-bit ") + kHostMachineName + " shared object";
+  if (header.e_phentsize != sizeof(Elf64_Phdr) || header.e_phoff > size ||
+      (size - header.e_phoff) / sizeof(Elf64_Phdr) < header.e_phnum)
+    return "truncated: " + std::to_string(size) + " bytes, its program headers lie beyond the end";
+  std::uint64_t needed = header.e_shoff + std::uint64_t(header.e_shnum) * header.e_shentsize;
+  in.seekg(static_cast<std::streamoff>(header.e_phoff));
+  for (unsigned i = 0; i < header.e_phnum; ++i) {
+    Elf64_Phdr segment{};
+    if (!in.read(reinterpret_cast<char*>(&segment), sizeof segment)) return "cannot read its program headers";
+    if (segment.p_type == PT_LOAD) needed = std::max<std::uint64_t>(needed, segment.p_offset + segment.p_filesz);
+  }
+  if (needed > size)
+    return "truncated: " + std::to_string(size) + " bytes where its headers say " + std::to_string(needed) +
+           " (a file copied only in part?)";
+  return "";
 }
 
 // Checks the handshake in the order documented in plugin.hpp; returns an empty string when
@@ -157,6 +204,8 @@ std::shared_ptr<const PluginLibrary> PluginLoader::open_file(const fs::path& fil
 
   const std::string stem = file.stem().string();
   const std::string who = describe(stem, file);
+  if (const std::string problem = elf_problem(file); !problem.empty())
+    throw PluginError("cannot load " + who + ": " + problem);
   auto impl = std::make_unique<PluginLibrary::Impl>();
   boost::dll::fs::error_code load_ec;
   impl->library.load(file, boost::dll::load_mode::rtld_now | boost::dll::load_mode::rtld_local,

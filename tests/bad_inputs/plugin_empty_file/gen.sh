@@ -1,0 +1,2 @@
+mkdir plugs
+: > plugs/position.so

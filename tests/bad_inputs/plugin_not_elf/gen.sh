@@ -1,0 +1,2 @@
+mkdir plugs
+printf '#!/bin/sh\necho not a library\n' > plugs/position.so
