@@ -1,7 +1,10 @@
 // pntfuse plugins: list the plugins found in the search path, and the broken ones with why.
 #include "command.hpp"
 
+#include <pntfuse/config.hpp>
+#include <pntfuse/runtime/output.hpp>
 #include <pntfuse/runtime/plugin_loader.hpp>
+#include <pntfuse/version.hpp>
 
 #include <cstdio>
 
@@ -9,9 +12,41 @@ namespace pntfuse::cli {
 
 namespace {
 
+// One plugin (`pntfuse plugins NAME`): everything its handshake says, and the file's digest.
+int show_plugin(const std::string& name, const std::vector<runtime::DiscoveredPlugin>& found) {
+  std::vector<std::string> names;
+  const runtime::DiscoveredPlugin* chosen = nullptr;
+  for (const runtime::DiscoveredPlugin& p : found) {
+    names.push_back(p.name);
+    if (!chosen && p.name == name) chosen = &p;
+  }
+  if (!chosen) {
+    const std::string guess = closest_word(name, names);
+    throw UsageError("no plugin '" + name + "' in the search path" +
+                     (guess.empty() ? "" : " (did you mean '" + guess + "'?)"));
+  }
+  std::printf("name:     %s\nfile:     %s\n", chosen->name.c_str(), chosen->file.string().c_str());
+  if (!chosen->library) {
+    std::printf("status:   BROKEN\n");
+    std::fflush(stdout);
+    std::fprintf(stderr, "error: %s\n", chosen->error.c_str());
+    return 1;
+  }
+  const runtime::LoadedPluginInfo& info = chosen->library->info();
+  std::printf("kind:     %s\nversion:  %s\nsummary:  %s\nsha256:   %s\n", to_string(info.kind), info.version.c_str(),
+              info.summary.c_str(), runtime::sha256_hex_of_file(chosen->file).c_str());
+  for (const runtime::DiscoveredPlugin& p : found)
+    if (&p != chosen && p.name == name) std::printf("shadows:  %s\n", p.file.string().c_str());
+  // Plugin API 2 has no way for a plugin to declare its keys: they are whatever configure() reads.
+  std::printf("configuration keys: not declared by plugins (plugin API %u has no key listing); "
+              "see the plugin's documentation (built-in ones: docs/models/)\n",
+              kPluginApiVersion);
+  return 0;
+}
+
 int plugins(const std::vector<std::string>& argv) {
   const ParsedArgs args = parse_args(argv, {{"--path", "", true}});
-  if (!args.positional.empty()) throw UsageError("unexpected argument '" + args.positional.front() + "'");
+  if (args.positional.size() > 1) throw UsageError("unexpected argument '" + args.positional[1] + "'");
   Host host(args);
   std::vector<std::filesystem::path> dirs;
   for (const std::string& d : args.all("--path")) {
@@ -21,10 +56,11 @@ int plugins(const std::vector<std::string>& argv) {
     dirs.emplace_back(d);
   }
   runtime::PluginLoader loader(host.logger, dirs);
+  const std::vector<runtime::DiscoveredPlugin> found = loader.discover();
+  if (!args.positional.empty()) return show_plugin(args.positional.front(), found);
 
   std::printf("search path:\n");
   for (const auto& dir : loader.search_dirs()) std::printf("  %s\n", dir.string().c_str());
-  const std::vector<runtime::DiscoveredPlugin> found = loader.discover();
   if (found.empty()) {
     std::printf("no plugins found\n");
     return 0;
@@ -45,15 +81,18 @@ int plugins(const std::vector<std::string>& argv) {
   }
   std::fflush(stdout);
   for (const std::string& e : errors) std::fprintf(stderr, "error: %s\n", e.c_str());
-  return 0;
+  // A broken file in the search path fails the listing, so scripts (and CI) notice it.
+  return errors.empty() ? 0 : 1;
 }
 
 }  // namespace
 
-PNTFUSE_COMMAND("plugins", "plugins [--path DIR ...] [-v|-q]",
+PNTFUSE_COMMAND("plugins", "plugins [NAME] [--path DIR ...] [-v|-q]",
                 "list discovered plugins (name, kind, version, file) and broken ones with the reason",
+                "  NAME              show one plugin: kind, version, summary, file and its SHA-256\n"
                 "  --path DIR        search DIR first (repeatable); then $PNTFUSE_PLUGIN_PATH and\n"
-                "                    the plugin directory beside the binary\n",
+                "                    the plugin directory beside the binary\n"
+                "  exit status 1 when a plugin listed (or NAME) is broken\n",
                 plugins, 30)
 
 }  // namespace pntfuse::cli

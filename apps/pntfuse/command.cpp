@@ -1,5 +1,7 @@
 #include "command.hpp"
 
+#include <pntfuse/config.hpp>
+#include <pntfuse/runtime/plugin_loader.hpp>
 #include <pntfuse/runtime/progress.hpp>
 
 #include <algorithm>
@@ -10,6 +12,35 @@
 namespace pntfuse::cli {
 
 namespace {
+
+// One line, whatever the message contains: control characters (newlines, escape sequences)
+// become spaces, and any quoted excerpt longer than kMaxQuoted characters is shortened, so a
+// 100k-character cell or a binary value cannot flood or drive the terminal.
+constexpr std::size_t kMaxQuoted = 200;
+
+std::string one_line(const std::string& message) {
+  std::string out;
+  out.reserve(std::min<std::size_t>(message.size(), 4096));
+  std::size_t quoted = 0;  // characters inside the current '...' so far
+  bool in_quote = false;
+  for (std::size_t i = 0; i < message.size(); ++i) {
+    char c = message[i];
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
+    if (c == '\'') {
+      in_quote = !in_quote;
+      quoted = 0;
+    } else if (in_quote && ++quoted > kMaxQuoted) {
+      const std::size_t close = message.find('\'', i);
+      const std::size_t end = close == std::string::npos ? message.size() : close;
+      out += "... (" + std::to_string(end - i + kMaxQuoted) + " characters)";
+      i = end - 1;
+      continue;
+    }
+    out += c;
+  }
+  if (out.size() > 4 * kMaxQuoted * 5) out = out.substr(0, 4 * kMaxQuoted * 5) + "...";
+  return out;
+}
 
 std::vector<Command>& registry() {
   static std::vector<Command> table;
@@ -129,6 +160,32 @@ void print_command_help(const Command& command) {
   std::printf("  -v, --verbose     debug logging on stderr\n"
               "  -q, --quiet       errors only, no progress indicator\n"
               "  -h, --help        this help\n");
+}
+
+void print_error(const std::string& message) {
+  std::fflush(stdout);
+  std::fprintf(stderr, "error: %s\n", one_line(message).c_str());
+}
+
+int print_current_error() {
+  try {
+    throw;
+  } catch (const UsageError& e) {
+    print_error(e.what());
+    return kBadInput;
+  } catch (const ConfigError& e) {
+    print_error(e.what());
+    return kBadInput;
+  } catch (const runtime::PluginError& e) {
+    print_error(e.what());
+    return kBadInput;
+  } catch (const std::exception& e) {
+    print_error(e.what());
+    return kRuntimeFailure;
+  } catch (...) {
+    print_error("unknown failure");
+    return kRuntimeFailure;
+  }
 }
 
 }  // namespace pntfuse::cli

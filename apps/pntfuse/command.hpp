@@ -72,6 +72,17 @@ struct Host {
   runtime::SpdlogLogger logger;
 };
 
+// Exit codes (docs/cli.md "Exit codes").
+inline constexpr int kRuntimeFailure = 1;
+inline constexpr int kBadInput = 2;
+
+// Prints "error: <message>" as one line on stderr: control characters become spaces and quoted
+// excerpts are cut to 200 characters, so a 100k-character cell cannot flood the terminal.
+void print_error(const std::string& message);
+// In a catch block: prints the exception being handled with print_error and returns its exit
+// code: 2 for bad input (UsageError, ConfigError, PluginError), else 1.
+int print_current_error();
+
 // Prints `pntfuse help <command>` text to stdout.
 void print_command_help(const Command& command);
 

@@ -17,8 +17,6 @@ namespace {
 using namespace pntfuse::cli;
 
 constexpr int kOk = 0;
-constexpr int kRuntimeFailure = 1;
-constexpr int kBadInput = 2;
 
 void print_usage(std::FILE* out) {
   std::fprintf(out,
@@ -39,40 +37,6 @@ void print_version() {
   std::printf("pntfuse %s (plugin API %u, %s, Eigen %d.%d.%d)\n", pntfuse::kVersionString,
               pntfuse::kPluginApiVersion, PNTFUSE_ABI_ID, EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION,
               EIGEN_MINOR_VERSION);
-}
-
-// One line, whatever the message contains: control characters (newlines, escape sequences)
-// become spaces, and any quoted excerpt longer than kMaxQuoted characters is shortened, so a
-// 100k-character cell or a binary value cannot flood or drive the terminal.
-constexpr std::size_t kMaxQuoted = 200;
-
-std::string one_line(const std::string& message) {
-  std::string out;
-  out.reserve(std::min<std::size_t>(message.size(), 4096));
-  std::size_t quoted = 0;  // characters inside the current '...' so far
-  bool in_quote = false;
-  for (std::size_t i = 0; i < message.size(); ++i) {
-    char c = message[i];
-    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
-    if (c == '\'') {
-      in_quote = !in_quote;
-      quoted = 0;
-    } else if (in_quote && ++quoted > kMaxQuoted) {
-      const std::size_t close = message.find('\'', i);
-      const std::size_t end = close == std::string::npos ? message.size() : close;
-      out += "... (" + std::to_string(end - i + kMaxQuoted) + " characters)";
-      i = end - 1;
-      continue;
-    }
-    out += c;
-  }
-  if (out.size() > 4 * kMaxQuoted * 5) out = out.substr(0, 4 * kMaxQuoted * 5) + "...";
-  return out;
-}
-
-void print_error(const std::string& message) {
-  std::fflush(stdout);
-  std::fprintf(stderr, "error: %s\n", one_line(message).c_str());
 }
 
 // The command closest to `name` by edit distance (as for scenario keys), if close enough.
@@ -133,17 +97,7 @@ int main(int argc, char** argv) {
     const bool known = find_command(command) != nullptr;
     print_error(std::string(e.what()) + " (see 'pntfuse " + (known ? "help " + command : "--help") + "')");
     return kBadInput;
-  } catch (const pntfuse::ConfigError& e) {
-    print_error(e.what());
-    return kBadInput;
-  } catch (const pntfuse::runtime::PluginError& e) {
-    print_error(e.what());
-    return kBadInput;
-  } catch (const std::exception& e) {
-    print_error(e.what());
-    return kRuntimeFailure;
   } catch (...) {
-    print_error("unknown failure");
-    return kRuntimeFailure;
+    return print_current_error();
   }
 }

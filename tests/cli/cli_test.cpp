@@ -4,6 +4,7 @@
 #include "../loader/test_util.hpp"
 
 #include <regex>
+#include <set>
 
 namespace {
 
@@ -45,8 +46,8 @@ TEST(Cli, HelpListsEveryCommandAndHelpCommandShowsOptions) {
   pntfuse::test::TempDir dir;
   const auto r = run_command(kBinary, "--help", dir.path());
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* line : {"pntfuse run SCENARIO.yaml [-o OUTDIR] [--set key.path=value ...] [-j N] [-v|-q]",
-                           "pntfuse validate SCENARIO.yaml", "pntfuse plugins [--path DIR ...]",
+  for (const char* line : {"pntfuse run SCENARIO.yaml [-o OUTDIR] [--force] [--set key.path=value ...] [-j N] [-v|-q]",
+                           "pntfuse validate SCENARIO.yaml ...", "pntfuse plugins [NAME] [--path DIR ...]",
                            "pntfuse --version | --help"})
     EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
   const auto h = run_command(kBinary, "help run", dir.path());
@@ -59,8 +60,8 @@ TEST(Cli, HelpListsEveryCommandAndHelpCommandShowsOptions) {
 
 TEST(Cli, UsageErrorsExit2WithOneErrorLine) {
   pntfuse::test::TempDir dir;
-  for (const std::string args : {"run", "validate a.yaml b.yaml", "run s.yaml -j x", "frobnicate", "run s.yaml --bogus",
-                                 "validate s.yaml -v -q"}) {
+  for (const std::string args : {"run", "validate", "run a.yaml b.yaml", "run s.yaml -j x", "frobnicate",
+                                 "run s.yaml --bogus", "validate s.yaml -v -q"}) {
     const auto r = run_command(kBinary, args, dir.path());
     EXPECT_EQ(r.exit_code, 2) << args;
     EXPECT_EQ(r.err_lines_starting("error: ").size(), 1u) << args << ": " << r.err;
@@ -92,7 +93,7 @@ TEST(Cli, PluginsListsBuiltInPluginsWithKindsAndVersions) {
 TEST(Cli, PluginsWithPathListsTestPluginsAndBrokenOnesWithTheirError) {
   pntfuse::test::TempDir dir;
   const auto r = run_command(kBinary, "plugins --path " + kTestPlugins.string(), dir.path());
-  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.exit_code, 1) << r.err;  // broken files listed
   EXPECT_TRUE(std::regex_search(r.out, std::regex("\\ntest_block +state_block +1\\.2\\.3 +" +
                                                   (kTestPlugins / "test_block.so").string())))
       << r.out;
@@ -113,7 +114,7 @@ TEST(Cli, RelativePluginDirectoriesAreReportedAbsolute) {
   pntfuse::test::TempDir dir;
   const std::string relative = fs::relative(kTestPlugins, dir.path()).string();
   const auto listing = run_command(kBinary, "plugins --path " + relative, dir.path());
-  EXPECT_EQ(listing.exit_code, 0) << listing.err;
+  EXPECT_EQ(listing.exit_code, 1) << listing.err;  // the directory holds the broken test plugins
   EXPECT_NE(listing.out.find("  " + kTestPlugins.string() + "\n"), std::string::npos) << listing.out;
   EXPECT_TRUE(std::regex_search(listing.out, std::regex("\\ntest_block +state_block +1\\.2\\.3 +" +
                                                         (kTestPlugins / "test_block.so").string() + "\\n")))
@@ -142,6 +143,69 @@ TEST(Cli, ValidateAcceptsAGoodScenario) {
   EXPECT_NE(r.err.find("info: scenario 'cli' (covariance)"), std::string::npos) << r.err;
   const auto quiet = run_command(kBinary, "validate -q s.yaml", dir.path());
   EXPECT_EQ(quiet.err, "");
+}
+
+// Several files: each checked and reported on its own line; exit 2 when any is bad.
+TEST(Cli, ValidateChecksEveryFileGivenAndReportsEach) {
+  pntfuse::test::TempDir dir;
+  dir.write("truth.csv", pntfuse::test::stationary_truth_csv());
+  dir.write("good.yaml", scenario());
+  dir.write("bad.yaml", scenario("    tua: 10"));
+  const auto r = run_command(kBinary, "validate good.yaml bad.yaml missing.yaml good.yaml", dir.path());
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  const std::vector<std::string> errors = r.err_lines_starting("error: ");
+  ASSERT_EQ(errors.size(), 2u) << r.err;
+  EXPECT_EQ(errors[0].rfind("error: bad.yaml:12:5: state_blocks[0].tua: unknown key", 0), 0u) << errors[0];
+  EXPECT_NE(errors[1].find("missing.yaml"), std::string::npos) << errors[1];
+  std::size_t oks = 0;
+  for (std::size_t at = 0; (at = r.out.find("ok: cli (covariance)", at)) != std::string::npos; ++at) ++oks;
+  EXPECT_EQ(oks, 2u) << r.out;
+  const auto all_good = run_command(kBinary, "validate good.yaml good.yaml", dir.path());
+  EXPECT_EQ(all_good.exit_code, 0) << all_good.err;
+}
+
+// One plugin's details; a name not found is bad input with a suggestion.
+TEST(Cli, PluginsNameShowsOnePlugin) {
+  pntfuse::test::TempDir dir;
+  const auto r = run_command(kBinary, "plugins test_block --path " + kTestPlugins.string(), dir.path());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  const fs::path file = kTestPlugins / "test_block.so";
+  const auto sum = run_command("sha256sum", "'" + file.string() + "'", dir.path());
+  for (const std::string& line : std::vector<std::string>{"name:     test_block\n", "file:     " + file.string() + "\n", "kind:     state_block\n",
+                                 "version:  1.2.3\n", "sha256:   " + sum.out.substr(0, 64) + "\n",
+                                 "configuration keys: not declared by plugins"})
+    EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
+  const auto typo = run_command(kBinary, "plugins test_blok --path " + kTestPlugins.string(), dir.path());
+  EXPECT_EQ(typo.exit_code, 2);
+  EXPECT_EQ(typo.err_lines_starting("error: no plugin 'test_blok' in the search path (did you mean 'test_block'?)").size(), 1u)
+      << typo.err;
+  const auto broken = run_command(kBinary, "plugins bad_api_version --path " + kTestPlugins.string(), dir.path());
+  EXPECT_EQ(broken.exit_code, 1);
+  EXPECT_NE(broken.out.find("status:   BROKEN"), std::string::npos) << broken.out;
+  EXPECT_EQ(broken.err_lines_starting("error: plugin 'bad_api_version'").size(), 1u) << broken.err;
+}
+
+// Valid but probably not meant: warnings, not errors (exit 0).
+TEST(Cli, WarnsAboutAWindowOutsideTheRunAndMissingPluginDirectories) {
+  pntfuse::test::TempDir dir;
+  dir.write("truth.csv", pntfuse::test::stationary_truth_csv());
+  std::string text = scenario() + "    active: [{from: 0, to: 20}, {from: 60, to: 90}]\n";  // the run is [0, 50] s
+  text.replace(text.find("plugin_paths: ["), 15, "plugin_paths: [nowhere, ");
+  dir.write("s.yaml", text);
+  for (const char* command : {"validate s.yaml", "run s.yaml -o o --set output.plots=false"}) {
+    const auto r = run_command(kBinary, command, dir.path());
+    EXPECT_EQ(r.exit_code, 0) << command << "\n" << r.err;
+    EXPECT_EQ(r.err_lines_starting("warning: s.yaml:18:5: measurements[0].active[1]: window [60, 90] s lies entirely "
+                                   "outside the run [0, 50] s").size(),
+              1u)
+        << command << "\n" << r.err;
+    EXPECT_EQ(r.err_lines_starting("warning: s.yaml:18:5: measurements[0].active[0]").size(), 0u) << r.err;
+    EXPECT_EQ(r.err_lines_starting("warning: plugin_paths: nowhere: no such directory").size(), 1u)
+        << command << "\n" << r.err;
+  }
+  const auto listing = run_command(kBinary, "plugins --path /nonexistent-pntfuse", dir.path());
+  EXPECT_EQ(listing.err_lines_starting("warning: --path /nonexistent-pntfuse: no such directory").size(), 1u)
+      << listing.err;
 }
 
 TEST(Cli, ValidateRejectsAMisspelledKeyWithFileLineColumn) {
@@ -246,6 +310,98 @@ TEST(Cli, RunWritesOutputsAtomically) {
   const auto d = run_command(kBinary, "run -q s.yaml", dir.path());
   ASSERT_EQ(d.exit_code, 0) << d.err;
   EXPECT_TRUE(fs::exists(dir.path() / "out" / "cli" / "covariance.csv"));
+}
+
+// A run fails after writing all its outputs (here: its figures, gnuplot exits 3): the previous
+// result stays whole and nothing of the new one appears.
+TEST(Cli, ALateFailureLeavesThePreviousResultWhole) {
+  pntfuse::test::TempDir dir;
+  dir.write("truth.csv", pntfuse::test::stationary_truth_csv());
+  dir.write("s.yaml", scenario());
+  const auto first = run_command(kBinary, "run -q s.yaml -o results --set name=first --set output.plots=false", dir.path());
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  const std::string summary = pntfuse::test::read_text(dir.path() / "results" / "summary.json");
+  fs::create_directory(dir.path() / "bin");
+  dir.write("bin/gnuplot", "#!/bin/sh\necho 'gnuplot broke' >&2\nexit 3\n");
+  fs::permissions(dir.path() / "bin" / "gnuplot", fs::perms::owner_all);
+  const auto late = run_command(kBinary, "run -q s.yaml -o results --set name=second --set measurements[0].sigma=0.1",
+                                dir.path(), "PATH=\"$PWD/bin:$PATH\"");
+  EXPECT_EQ(late.exit_code, 1) << late.err;
+  EXPECT_NE(late.err.find("gnuplot broke"), std::string::npos) << late.err;
+  EXPECT_EQ(pntfuse::test::read_text(dir.path() / "results" / "summary.json"), summary);
+  std::set<std::string> entries;
+  for (const auto& entry : fs::directory_iterator(dir.path() / "results")) entries.insert(entry.path().filename());
+  EXPECT_EQ(entries, (std::set<std::string>{".pntfuse-output", "covariance.csv", "summary.json"}));
+  for (const auto& entry : fs::directory_iterator(dir.path()))
+    EXPECT_EQ(entry.path().filename().string().find("pntfuse-staging"), std::string::npos) << entry.path();
+}
+
+// Only a directory pntfuse wrote (its .pntfuse-output manifest) or an empty one is replaced
+// without --force; --force replaces the pntfuse output names and keeps everything else.
+TEST(Cli, ADirectoryPntfuseDidNotWriteIsRefusedWithoutForce) {
+  pntfuse::test::TempDir dir;
+  dir.write("truth.csv", pntfuse::test::stationary_truth_csv());
+  dir.write("s.yaml", scenario());
+  fs::create_directory(dir.path() / "thesis");
+  dir.write("thesis/chapter1.tex", "keep me");
+  const auto refused = run_command(kBinary, "run s.yaml -o thesis", dir.path());
+  EXPECT_EQ(refused.exit_code, 2);
+  const auto lines = refused.err_lines_starting("error: option -o: output directory thesis is not empty and was not "
+                                                "written by pntfuse");
+  ASSERT_EQ(lines.size(), 1u) << refused.err;
+  EXPECT_NE(lines[0].find("--force"), std::string::npos) << lines[0];
+  EXPECT_FALSE(fs::exists(dir.path() / "thesis" / "summary.json"));
+  const auto key = run_command(kBinary, "run s.yaml --set output.dir=thesis", dir.path());
+  EXPECT_EQ(key.exit_code, 2);
+  EXPECT_EQ(key.err_lines_starting("error: --set: output.dir: output directory").size(), 1u) << key.err;
+  const auto forced = run_command(kBinary, "run -q s.yaml -o thesis --force --set output.plots=false", dir.path());
+  EXPECT_EQ(forced.exit_code, 0) << forced.err;
+  EXPECT_TRUE(fs::exists(dir.path() / "thesis" / "summary.json"));
+  EXPECT_EQ(pntfuse::test::read_text(dir.path() / "thesis" / "chapter1.tex"), "keep me");
+  // Marked now: the next run needs no --force.
+  const auto again = run_command(kBinary, "run -q s.yaml -o thesis --set output.plots=false", dir.path());
+  EXPECT_EQ(again.exit_code, 0) << again.err;
+}
+
+// summary.json "provenance": enough to rerun the result exactly.
+TEST(Cli, SummaryRecordsTheProvenanceOfTheResult) {
+  pntfuse::test::TempDir dir;
+  dir.write("truth.csv", pntfuse::test::stationary_truth_csv());
+  dir.write("s.yaml", scenario());
+  const auto r = run_command(kBinary, "run -q s.yaml -o p -j 3 --set measurements[0].sigma=0.25 --set output.plots=false",
+                             dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string summary = pntfuse::test::read_text(dir.path() / "p" / "summary.json");
+  const std::size_t at = summary.find("\"provenance\": {");
+  ASSERT_NE(at, std::string::npos) << summary;
+  const std::string p = summary.substr(at);
+  EXPECT_NE(p.find("\"pntfuse_version\": \"0.1.0\""), std::string::npos) << p;
+  EXPECT_TRUE(std::regex_search(p, std::regex("\"git\": \"(unknown|[^\"]*[0-9a-f]{7}[^\"]*)\""))) << p;
+  EXPECT_NE(p.find("\"command_line\": [\n      \"pntfuse\",\n      \"run\",\n      \"-q\",\n      \"s.yaml\""),
+            std::string::npos) << p;
+  EXPECT_NE(p.find("\"working_directory\": \"" + fs::canonical(dir.path()).string() + "\""), std::string::npos) << p;
+  EXPECT_NE(p.find("\"set\": [\n      \"measurements[0].sigma=0.25\",\n      \"output.plots=false\"\n    ]"),
+            std::string::npos) << p;
+  EXPECT_TRUE(std::regex_search(p, std::regex("\"start_time_utc\": \"[0-9]{4}-[0-9]{2}-[0-9]{2}T[0-9]{2}:[0-9]{2}:[0-9]{2}Z\"")))
+      << p;
+  char host[256] = {};
+  ::gethostname(host, sizeof host - 1);
+  EXPECT_NE(p.find("\"host\": \"" + std::string(host) + "\""), std::string::npos) << p;
+  EXPECT_NE(p.find("\"threads\": 3,"), std::string::npos) << p;
+  // The document as read (--set applied) and the options with their defaults.
+  EXPECT_NE(p.find("\"sigma\": 0.25"), std::string::npos) << p;
+  EXPECT_NE(p.find("\"saved_runs\": 20"), std::string::npos) << p;
+  EXPECT_NE(p.find("\"half_window\": 2"), std::string::npos) << p;
+  // Every plugin file with the digest sha256sum prints.
+  for (const char* plugin : {"test_block", "test_sensor", "test_filter"}) {
+    const fs::path file = kTestPlugins / (std::string(plugin) + ".so");
+    const auto sum = run_command("sha256sum", "'" + file.string() + "'", dir.path());
+    ASSERT_EQ(sum.exit_code, 0);
+    EXPECT_NE(summary.find("\"file\": \"" + file.string() + "\",\n      \"sha256\": \"" + sum.out.substr(0, 64) + "\""),
+              std::string::npos) << plugin << "\n" << summary;
+  }
+  const auto truth_sum = run_command("sha256sum", "truth.csv", dir.path());
+  EXPECT_NE(p.find("\"trajectory_sha256\": \"" + truth_sum.out.substr(0, 64) + "\""), std::string::npos) << p;
 }
 
 TEST(Cli, CommandSuggestionsAndOptionRangesSayTheRealRule) {

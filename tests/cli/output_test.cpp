@@ -1,13 +1,18 @@
-// Output plumbing and progress indicator (unit): atomic files appear only on commit, CSV values
-// round-trip at the requested precision, JSON is well-formed and escaped, progress lines.
+// Output plumbing and progress indicator (unit): atomic files appear only on commit, output
+// directories change only as a whole, CSV values round-trip at the requested precision, JSON is
+// well-formed and escaped, progress lines.
 #include "../loader/test_util.hpp"
 
+#include <pntfuse/runtime/columns.hpp>
 #include <pntfuse/runtime/output.hpp>
 #include <pntfuse/runtime/progress.hpp>
+
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
 #include <thread>
 
 namespace {
@@ -42,6 +47,159 @@ TEST(AtomicFile, IsRemovedWhenNotCommittedAndLeavesThePreviousFileAlone) {
   }
   EXPECT_FALSE(fs::exists(temp));
   EXPECT_EQ(pntfuse::test::read_text(final_path), "old");
+}
+
+// Every entry under `dir` (recursive, relative), so whole directory states compare.
+std::set<std::string> tree(const fs::path& dir) {
+  std::set<std::string> entries;
+  for (const auto& entry : fs::recursive_directory_iterator(dir))
+    entries.insert(fs::relative(entry.path(), dir).string());
+  return entries;
+}
+
+// Files written into `dir` as a run would (through AtomicFile).
+void write_result(const fs::path& dir, const std::string& summary, int saved_runs) {
+  for (int run = 0; run < saved_runs; ++run) {
+    AtomicFile file(dir / kRunsDir / run_file_name(run));
+    file.stream() << "t\n";
+    file.commit();
+  }
+  AtomicFile file(dir / kSummaryJson);
+  file.stream() << summary;
+  file.commit();
+}
+
+// Entries beside `dir` that are staging directories of it.
+std::size_t staging_dirs_beside(const fs::path& dir) {
+  std::size_t n = 0;
+  for (const auto& entry : fs::directory_iterator(dir.parent_path()))
+    n += entry.path().filename().string().rfind("." + dir.filename().string() + ".pntfuse-staging-", 0) == 0;
+  return n;
+}
+
+TEST(OutputTransaction, ReplacesTheRunEntriesAtCommitLeavingNoStaleFilesAndKeepingTheUsers) {
+  pntfuse::test::TempDir dir;
+  const fs::path target = dir.path() / "result";
+  {
+    OutputTransaction first(target, false);
+    write_result(first.staging(), "first", 5);
+    EXPECT_FALSE(fs::exists(target / kSummaryJson));  // nothing under the target before commit
+    first.commit(false);
+  }
+  EXPECT_EQ(pntfuse::test::read_text(target / kSummaryJson), "first");
+  EXPECT_EQ(pntfuse::test::read_text(target / kManifestFile).rfind("pntfuse output directory, complete", 0), 0u);
+  EXPECT_TRUE(fs::exists(target / kRunsDir / "run_0004.csv"));
+  std::ofstream(target / "notes.txt") << "the user's";
+  {
+    OutputTransaction second(target, false);  // pntfuse's directory: no --force needed
+    write_result(second.staging(), "second", 2);
+    second.commit(true);
+  }
+  EXPECT_EQ(tree(target), (std::set<std::string>{kManifestFile, kSummaryJson, "notes.txt", kRunsDir,
+                                                 "runs/run_0000.csv", "runs/run_0001.csv"}));
+  EXPECT_EQ(pntfuse::test::read_text(target / kSummaryJson), "second");
+  EXPECT_EQ(pntfuse::test::read_text(target / "notes.txt"), "the user's");
+  const std::string manifest = pntfuse::test::read_text(target / kManifestFile);
+  EXPECT_NE(manifest.find("partial"), std::string::npos) << manifest;
+  EXPECT_NE(manifest.find("\nruns\nsummary.json\n"), std::string::npos) << manifest;
+  EXPECT_EQ(staging_dirs_beside(target), 0u);
+}
+
+TEST(OutputTransaction, WithoutCommitLeavesThePreviousResultWhole) {
+  pntfuse::test::TempDir dir;
+  const fs::path target = dir.path() / "result";
+  {
+    OutputTransaction first(target, false);
+    write_result(first.staging(), "first", 3);
+    first.commit(false);
+  }
+  const std::set<std::string> before = tree(target);
+  {
+    OutputTransaction failed(target, false);
+    write_result(failed.staging(), "second", 1);
+    EXPECT_EQ(staging_dirs_beside(target), 1u);
+  }  // e.g. the run threw after writing part of its outputs
+  EXPECT_EQ(tree(target), before);
+  EXPECT_EQ(pntfuse::test::read_text(target / kSummaryJson), "first");
+  EXPECT_EQ(staging_dirs_beside(target), 0u);
+  // A run refused before writing anything removes the directory it created.
+  { OutputTransaction refused(dir.path() / "new" / "deeper", false); }
+  EXPECT_FALSE(fs::exists(dir.path() / "new"));
+}
+
+TEST(OutputTransaction, RefusesADirectoryPntfuseDidNotWriteUnlessForced) {
+  pntfuse::test::TempDir dir;
+  const fs::path target = dir.path() / "mine";
+  fs::create_directories(target / kRunsDir);
+  std::ofstream(target / "thesis.tex") << "keep";
+  std::ofstream(target / kSummaryJson) << "someone else's";
+  std::ofstream(target / kRunsDir / "run_0009.csv") << "stale";
+  try {
+    OutputTransaction refused(target, false);
+    FAIL() << "not refused";
+  } catch (const OutputPathError& e) {
+    EXPECT_NE(std::string(e.what()).find("is not empty and was not written by pntfuse"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--force"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(staging_dirs_beside(target), 0u);
+  {
+    OutputTransaction forced(target, true);
+    write_result(forced.staging(), "ours", 1);
+    forced.commit(false);
+  }
+  EXPECT_EQ(tree(target), (std::set<std::string>{kManifestFile, kSummaryJson, "thesis.tex", kRunsDir, "runs/run_0000.csv"}));
+  EXPECT_EQ(pntfuse::test::read_text(target / "thesis.tex"), "keep");
+  // An empty directory is anybody's.
+  fs::create_directory(dir.path() / "empty");
+  EXPECT_NO_THROW(OutputTransaction(dir.path() / "empty", false));
+}
+
+TEST(OutputTransaction, ALinkToTheDirectoryStaysALink) {
+  pntfuse::test::TempDir dir;
+  fs::create_directory(dir.path() / "real");
+  fs::create_directory_symlink("real", dir.path() / "link");
+  OutputTransaction t(dir.path() / "link", false);
+  write_result(t.staging(), "via link", 0);
+  t.commit(false);
+  EXPECT_TRUE(fs::is_symlink(dir.path() / "link"));
+  EXPECT_EQ(pntfuse::test::read_text(dir.path() / "real" / kSummaryJson), "via link");
+}
+
+// The working directory cannot be swapped under the user's shell: its entries are replaced one by
+// one, the manifest last.
+TEST(OutputTransaction, TheWorkingDirectoryIsReplacedInPlace) {
+  pntfuse::test::TempDir dir;
+  const fs::path target = dir.path() / "cwd";
+  fs::create_directory(target);
+  const fs::path previous = fs::current_path();
+  fs::current_path(target);
+  {
+    OutputTransaction first(".", false);
+    write_result(first.staging(), "first", 3);
+    first.commit(false);
+  }
+  std::ofstream("notes.txt") << "kept";
+  {
+    OutputTransaction second(".", false);
+    write_result(second.staging(), "second", 1);
+    second.commit(false);
+  }
+  fs::current_path(previous);
+  EXPECT_EQ(tree(target), (std::set<std::string>{kManifestFile, kSummaryJson, "notes.txt", kRunsDir, "runs/run_0000.csv"}));
+  EXPECT_EQ(pntfuse::test::read_text(target / kSummaryJson), "second");
+  EXPECT_EQ(staging_dirs_beside(target), 0u);
+}
+
+// FIPS 180-4 test vectors, including the two-block and the million-'a' messages.
+TEST(Sha256, MatchesTheStandardTestVectors) {
+  EXPECT_EQ(sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(sha256_hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
+            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  pntfuse::test::TempDir dir;
+  const fs::path file = dir.write("a.bin", std::string(1000000, 'a'));
+  EXPECT_EQ(sha256_hex_of_file(file), "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+  EXPECT_THROW(sha256_hex_of_file(dir.path() / "missing"), std::runtime_error);
 }
 
 TEST(CsvWriter, WritesHeaderAndRowsThatRoundTrip) {

@@ -10,7 +10,15 @@ add_library(pntfuse_runtime_modes STATIC
   src/run_outputs.cpp
   src/run_plan.cpp
   src/run_scenario.cpp
-  src/schedule.cpp)
+  src/schedule.cpp
+  "${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp")
+# The git commit of the build (summary.json "provenance"), refreshed at every build.
+add_custom_target(pntfuse_build_info
+  COMMAND "${CMAKE_COMMAND}" -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp
+          -P "${PROJECT_SOURCE_DIR}/cmake/PntfuseBuildInfo.cmake"
+  BYPRODUCTS "${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp"
+  COMMENT "git describe for the provenance" VERBATIM)
+add_dependencies(pntfuse_runtime_modes pntfuse_build_info)
 target_include_directories(pntfuse_runtime_modes
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(pntfuse_runtime_modes

@@ -6,4 +6,4 @@ add_library(pntfuse_runtime_truth STATIC
   src/truth_csv.cpp)
 target_include_directories(pntfuse_runtime_truth PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(pntfuse_runtime_truth PUBLIC pntfuse::sdk PRIVATE pntfuse_warnings)
+target_link_libraries(pntfuse_runtime_truth PUBLIC pntfuse::sdk PRIVATE pntfuse_runtime_output pntfuse_warnings)

@@ -12,6 +12,7 @@ void write_covariance_outputs(const RunPlan& plan, const CovarianceResult& resul
 
   SummaryInputs summary(scenario, result.state_names, result.t_s, result.sigma, started);
   summary.counts = result.counts;
+  summary.run = &options;
   summary.mode_fields = [&](JsonWriter& json) {
     json.field("error_budget", budget);
     if (budget) {
@@ -23,8 +24,7 @@ void write_covariance_outputs(const RunPlan& plan, const CovarianceResult& resul
   write_summary(options.output_dir / kSummaryJson, summary);
   if (options.logger)
     options.logger->info("covariance analysis: " + std::to_string(result.t_s.size()) + " epochs, " +
-                         std::to_string(result.state_names.size()) + " states, results in " +
-                         options.output_dir.string());
+                         std::to_string(result.state_names.size()) + " states");
 }
 
 }  // namespace pntfuse::runtime

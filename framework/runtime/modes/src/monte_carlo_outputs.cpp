@@ -106,6 +106,7 @@ void write_monte_carlo_outputs(const RunPlan& plan, const CovarianceResult& anal
   const double N = static_cast<double>(result.runs_in_statistics());
   const bool partial = result.runs_completed < result.runs_requested;
   SummaryInputs summary(*plan.scenario, result.state_names, result.t_s, result.sigma, started);
+  summary.run = &options;
   for (const SensorCounts& count : result.counts)  // per run (mean over runs, rounded)
     summary.counts.push_back({std::lround(static_cast<double>(count.applied) / N),
                               std::lround(static_cast<double>(count.skipped) / N)});
@@ -170,8 +171,7 @@ void write_monte_carlo_outputs(const RunPlan& plan, const CovarianceResult& anal
       options.logger->warn("monte carlo interrupted: statistics of the first " + std::to_string(result.runs_completed) +
                            " of " + std::to_string(result.runs_requested) + " runs written (summary.json: partial)");
     options.logger->info("monte carlo: " + std::to_string(result.runs_completed) + " runs, " +
-                         std::to_string(result.t_s.size()) + " epochs, " + std::to_string(n) +
-                         " states, results in " + options.output_dir.string());
+                         std::to_string(result.t_s.size()) + " epochs, " + std::to_string(n) + " states");
   }
 }
 

@@ -1,8 +1,14 @@
 #include <pntfuse/runtime/run_outputs.hpp>
 
 #include <pntfuse/internal/config_node.hpp>
+#include <pntfuse/version.hpp>
 
+#include <unistd.h>
+
+#include <climits>
 #include <cmath>
+#include <map>
+#include <thread>
 
 namespace pntfuse::runtime {
 
@@ -103,6 +109,78 @@ void write_windows(JsonWriter& json, const std::vector<TimeWindow>& windows) {
   json.end_array();
 }
 
+std::string host_name() {
+  char name[HOST_NAME_MAX + 1] = {};
+  return ::gethostname(name, sizeof name - 1) == 0 ? name : "unknown";
+}
+
+void write_strings(JsonWriter& json, const std::vector<std::string>& values) {
+  json.begin_array();
+  for (const std::string& v : values) json.value(v);
+  json.end_array();
+}
+
+// The scenario's own options as the run used them, defaults included (docs/scenario.md).
+void write_options(JsonWriter& json, const Scenario& s) {
+  json.begin_object();
+  json.field("name", s.name).field("mode", to_string(s.mode));
+  json.key("plugin_paths").begin_array();
+  for (const auto& dir : s.plugin_paths) json.value(dir.string());
+  json.end_array();
+  json.key("trajectory").begin_object();
+  json.field("file", s.trajectory.file.string());
+  json.key("start");
+  s.trajectory.start_s ? json.value(*s.trajectory.start_s) : json.null();
+  json.key("duration");
+  s.trajectory.duration_s ? json.value(*s.trajectory.duration_s) : json.null();
+  json.key("columns").begin_object();
+  for (const auto& [name, column] : s.trajectory.columns) json.field(name, column);
+  json.end_object();
+  json.key("smoothing").begin_object();
+  json.field("half_window", s.trajectory.smoothing.half_window).field("degree", s.trajectory.smoothing.degree);
+  json.end_object();
+  json.end_object();
+  json.key("propagation").begin_object().field("dt", s.propagation_dt_s).end_object();
+  json.key("fusion").begin_object().field("strategy", s.fusion.strategy);
+  json.key("feedback").begin_object();
+  json.field("enabled", s.fusion.feedback.enabled).field("interval", s.fusion.feedback.interval_s);
+  json.end_object().end_object();
+  json.key("monte_carlo").begin_object();
+  json.field("runs", static_cast<long long>(s.monte_carlo.runs));
+  json.field("seed", static_cast<long long>(s.monte_carlo.seed));
+  json.field("imu_rate", s.monte_carlo.imu_rate_hz);
+  json.field("saved_runs", static_cast<long long>(s.monte_carlo.saved_runs));
+  json.field("threads", s.monte_carlo.threads).field("allow_divergence", s.monte_carlo.allow_divergence);
+  json.end_object();
+  json.key("output").begin_object();
+  json.field("dir", s.output.dir.string()).field("plots", s.output.plots).field("plot_format", s.output.plot_format);
+  json.end_object();
+  json.field("error_budget", s.error_budget);
+  json.end_object();
+}
+
+// Enough to rerun the result exactly (docs/cli.md "Provenance").
+void write_provenance(JsonWriter& json, const Scenario& s, const RunOptions& run) {
+  json.key("provenance").begin_object();
+  json.field("pntfuse_version", kVersionString).field("git", kGitDescribe);
+  json.key("command_line");
+  write_strings(json, run.provenance.command_line);
+  json.field("working_directory", run.provenance.working_dir.string());
+  json.key("set");
+  write_strings(json, run.provenance.overrides);
+  json.field("start_time_utc", run.provenance.start_time_utc);
+  json.field("host", host_name());
+  json.field("threads", run.threads).field("hardware_threads", static_cast<long long>(std::thread::hardware_concurrency()));
+  json.field("scenario_sha256", sha256_hex_of_file(s.file));
+  json.field("trajectory_sha256", sha256_hex_of_file(s.trajectory.file));
+  json.key("scenario");  // the document as read, --set applied
+  if (s.document) yaml_to_json(json, ConfigNodeAccess::impl(*s.document).node);
+  else json.null();
+  json.key("options");
+  write_options(json, s);
+  json.end_object();
+}
+
 }  // namespace
 
 SummaryInputs::SummaryInputs(const ResolvedScenario& s, const std::vector<std::string>& names,
@@ -133,10 +211,13 @@ void write_summary(const std::filesystem::path& file, const SummaryInputs& in) {
   json.field("wall_time_s", in.wall_time_s);
 
   json.key("plugins").begin_array();
+  std::map<std::filesystem::path, std::string> digests;  // a plugin used twice is read once
   auto plugin = [&](const std::string& label, const LoadedPluginInfo& info) {
+    auto digest = digests.find(info.file);
+    if (digest == digests.end()) digest = digests.emplace(info.file, sha256_hex_of_file(info.file)).first;
     json.begin_object();
     json.field("label", label).field("plugin", info.name).field("version", info.version);
-    json.field("kind", to_string(info.kind)).field("file", info.file.string());
+    json.field("kind", to_string(info.kind)).field("file", info.file.string()).field("sha256", digest->second);
     json.end_object();
   };
   for (std::size_t i = 0; i < s.state_blocks.size(); ++i) plugin(s.state_blocks[i].label, resolved.block_plugins[i]);
@@ -212,6 +293,7 @@ void write_summary(const std::filesystem::path& file, const SummaryInputs& in) {
   json.end_object();
 
   if (in.mode_fields) in.mode_fields(json);
+  if (in.run) write_provenance(json, s, *in.run);
   json.end_object();
   out.stream() << "\n";
   out.commit();

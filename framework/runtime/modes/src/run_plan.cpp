@@ -109,4 +109,17 @@ RunPlan plan_run(const ResolvedScenario& scenario, const Trajectory& truth) {
   return plan;
 }
 
+void warn_about_plan(const RunPlan& plan, const Logger& logger) {
+  const Scenario& s = plan.scenario->scenario;
+  const double run_from_s = plan.span.t_start_s - plan.span.file_t0_s;
+  const double run_to_s = plan.span.t_end_s - plan.span.file_t0_s;
+  for (const MeasurementEntry& m : s.measurements)
+    for (std::size_t w = 0; w < m.active.size(); ++w)
+      if (m.active[w].to_s < run_from_s || m.active[w].from_s > run_to_s)
+        logger.warn(m.node.location("active") + ": " + m.node.key_path() + ".active[" + std::to_string(w) +
+                    "]: window [" + number(m.active[w].from_s) + ", " + number(m.active[w].to_s) +
+                    "] s lies entirely outside the run [" + number(run_from_s) + ", " + number(run_to_s) +
+                    "] s (seconds after the truth file's first sample): '" + m.label + "' gets no update from it");
+}
+
 }  // namespace pntfuse::runtime

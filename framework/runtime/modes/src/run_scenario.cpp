@@ -12,6 +12,7 @@ void run_scenario(const ResolvedScenario& scenario, const RunOptions& options) {
   const Scenario& s = scenario.scenario;
   const Trajectory truth = Trajectory::load_csv(s.trajectory.file, s.trajectory.columns, s.trajectory.smoothing);
   const RunPlan plan = plan_run(scenario, truth);
+  warn_about_plan(plan, options.logger ? *options.logger : null_logger());
   switch (s.mode) {
     case Mode::covariance:
       write_covariance_outputs(plan, run_covariance_analysis(plan, truth, s.error_budget), options, started);

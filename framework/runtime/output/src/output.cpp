@@ -1,17 +1,50 @@
+#include <pntfuse/runtime/columns.hpp>
 #include <pntfuse/runtime/output.hpp>
 
+#include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cstdio>
+#include <cstdlib>
 #include <cmath>
+#include <cstring>
+#include <iterator>
 #include <stdexcept>
 #include <system_error>
 
 namespace pntfuse::runtime {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+std::string errno_text() { return std::strerror(errno); }
+
+// fsync of a file or directory; false with errno set on failure.
+bool sync_path(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool ok = ::fsync(fd) == 0;
+  const int saved = errno;
+  ::close(fd);
+  errno = saved;
+  return ok;
+}
+
+void sync_or_throw(const fs::path& path) {
+  if (!sync_path(path)) throw std::runtime_error("cannot sync " + path.string() + ": " + errno_text());
+}
+
+}  // namespace
+
+void commit_file(const fs::path& temp, const fs::path& final_path) {
+  sync_or_throw(temp);
+  if (std::rename(temp.c_str(), final_path.c_str()) != 0)
+    throw std::runtime_error("cannot rename " + temp.string() + " to " + final_path.string() + ": " + errno_text());
+}
 
 AtomicFile::AtomicFile(fs::path final_path) : final_path_(std::move(final_path)) {
   temp_path_ = final_path_;
@@ -38,11 +71,7 @@ void AtomicFile::commit() {
   const bool ok = static_cast<bool>(out_);
   out_.close();
   if (!ok || out_.fail()) throw std::runtime_error("error writing " + temp_path_.string());
-  std::error_code ec;
-  fs::rename(temp_path_, final_path_, ec);
-  if (ec)
-    throw std::runtime_error("cannot rename " + temp_path_.string() + " to " +
-                             final_path_.string() + ": " + ec.message());
+  commit_file(temp_path_, final_path_);
   committed_ = true;
 }
 
@@ -86,6 +115,88 @@ OutputDirectory::~OutputDirectory() {
   std::error_code ec;
   for (auto it = created_.rbegin(); it != created_.rend(); ++it)
     if (fs::is_empty(*it, ec) && !ec) fs::remove(*it, ec);
+}
+
+namespace {
+
+bool is_run_entry(const fs::path& name) {
+  return std::find_if(std::begin(kRunEntries), std::end(kRunEntries),
+                      [&](const char* entry) { return name == entry; }) != std::end(kRunEntries);
+}
+
+// Renames the entries of `from` selected by `move` into `to`, except over an existing entry.
+template <class Predicate>
+void move_entries(const fs::path& from, const fs::path& to, Predicate move) {
+  std::vector<fs::path> names;
+  for (const fs::directory_entry& entry : fs::directory_iterator(from))
+    if (move(entry.path().filename())) names.push_back(entry.path().filename());
+  for (const fs::path& name : names) {
+    std::error_code ec;
+    if (fs::symlink_status(to / name, ec).type() != fs::file_type::not_found) continue;
+    fs::rename(from / name, to / name, ec);
+    if (ec) throw std::runtime_error("cannot move " + (from / name).string() + " to " + to.string() + ": " + ec.message());
+  }
+}
+
+}  // namespace
+
+OutputTransaction::OutputTransaction(fs::path target, bool force)
+    : target_(std::move(target)), dir_(fs::canonical(target_.path())) {
+  std::error_code ec;
+  if (!force && !fs::exists(dir_ / kManifestFile, ec) && !fs::is_empty(dir_, ec))
+    throw OutputPathError("output directory " + target_.path().string() + " is not empty and was not written by pntfuse (no " +
+                          kManifestFile + "); choose another directory or pass --force to replace its pntfuse outputs");
+  std::string pattern = (dir_.parent_path() / ("." + dir_.filename().string() + ".pntfuse-staging-XXXXXX")).string();
+  if (::mkdtemp(pattern.data()) == nullptr)
+    throw OutputPathError("cannot create a staging directory beside " + target_.path().string() + ": " + errno_text());
+  staging_ = pattern;
+  // mkdtemp makes it 0700: the result gets the target's permissions when it takes its place.
+  fs::permissions(staging_, fs::status(dir_).permissions(), ec);
+}
+
+OutputTransaction::~OutputTransaction() {
+  if (committed_) return;
+  std::error_code ec;
+  fs::remove_all(staging_, ec);
+}
+
+void OutputTransaction::commit(bool partial) {
+  if (committed_) return;
+  {
+    AtomicFile manifest(staging_ / kManifestFile);
+    manifest.stream() << "pntfuse output directory, " << (partial ? "partial" : "complete")
+                      << " (docs/cli.md \"Outputs\"): the next run replaces these entries\n";
+    std::vector<std::string> names;
+    for (const fs::directory_entry& entry : fs::directory_iterator(staging_))
+      if (entry.path().filename() != kManifestFile) names.push_back(entry.path().filename().string());
+    std::sort(names.begin(), names.end());
+    for (const std::string& name : names) manifest.stream() << name << "\n";
+    manifest.commit();
+  }
+  // The files were synced before their renames (commit_file); now the renames themselves.
+  for (const fs::directory_entry& entry : fs::recursive_directory_iterator(staging_))
+    if (entry.is_directory()) sync_or_throw(entry.path());
+  sync_or_throw(staging_);
+  const fs::path& dir = dir_;
+  std::error_code ec;
+  const bool is_working_dir = fs::equivalent(dir, fs::current_path(), ec);
+  if (!is_working_dir && ::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, dir.c_str(), RENAME_EXCHANGE) == 0) {
+    // staging_ now holds the previous contents: the user's entries move back, the rest goes.
+    move_entries(staging_, dir, [](const fs::path& name) { return !is_run_entry(name); });
+  } else {
+    // No exchange (the working directory, or a file system without RENAME_EXCHANGE): the previous
+    // run entries move into the staging directory's .previous, the new ones in, manifest last.
+    const fs::path previous = staging_ / ".previous";
+    fs::create_directory(previous);
+    move_entries(dir, previous, is_run_entry);
+    move_entries(staging_, dir, [](const fs::path& name) { return name != ".previous" && name != kManifestFile; });
+    move_entries(staging_, dir, [](const fs::path& name) { return name == kManifestFile; });
+  }
+  fs::remove_all(staging_, ec);
+  sync_or_throw(dir);
+  sync_or_throw(dir.parent_path());
+  target_.keep();
+  committed_ = true;
 }
 
 namespace {

@@ -1,5 +1,7 @@
 #include "internal.hpp"
 
+#include <pntfuse/runtime/output.hpp>
+
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -300,10 +302,11 @@ Gnuplot::Rendered Gnuplot::render(const Figure& figure, const fs::path& out_dir,
                                        : std::string("killed by a signal")) +
                     ")" + (one_line.empty() ? "" : ": " + one_line));
   }
-  fs::rename(tmp_file, final_file, ec);
-  if (ec) {
+  try {
+    commit_file(tmp_file, final_file);
+  } catch (const std::runtime_error& e) {
     fs::remove(tmp_file, ec);
-    throw PlotError("cannot rename to " + final_file.string() + ": " + ec.message());
+    throw PlotError(e.what());
   }
   return {final_file, err};
 }

@@ -1,5 +1,7 @@
 #include "internal.hpp"
 
+#include <pntfuse/runtime/columns.hpp>
+
 #include <algorithm>
 #include <atomic>
 #include <exception>
@@ -185,17 +187,17 @@ PlotResult plot_run(const std::filesystem::path& out_dir, const PlotOptions& opt
   }
   const auto figures = run_figures(run, options);
   PlotResult result;
-  const auto html = render_all(figures, out_dir / "plots", gnuplot, options, logger, result);
+  const auto html = render_all(figures, out_dir / kPlotsDir, gnuplot, options, logger, result);
   if (options.write_html) {
-    result.html = out_dir / "report.html";
+    result.html = out_dir / kReportHtml;
     write_file_atomic(result.html, run_report_html(run, html, options.format));
   }
   result.wall_time_s = seconds_since(start);
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.2f", result.wall_time_s);
-  logger.info("plots: " + std::to_string(result.figures.size()) + " figures in " +
-              (out_dir / "plots").string() + (options.write_html ? " and report.html" : "") +
-              " (" + buf + " s)");
+  // No directory named: `run` draws into its staging directory (OutputTransaction).
+  logger.info("plots: " + std::to_string(result.figures.size()) + " figures" +
+              (options.write_html ? " and report.html" : "") + " (" + buf + " s)");
   return result;
 }
 
@@ -227,14 +229,14 @@ PlotResult compare_runs(const std::vector<std::filesystem::path>& run_dirs,
   const auto states = common_states(runs, options.states);
   const auto figures = compare_figures(runs, states, options.plot);
   PlotResult result;
-  const auto html = render_all(figures, out_dir / "plots", gnuplot, options.plot, logger, result);
+  const auto html = render_all(figures, out_dir / kPlotsDir, gnuplot, options.plot, logger, result);
   if (options.plot.write_html) {
-    result.html = out_dir / "report.html";
+    result.html = out_dir / kReportHtml;
     write_file_atomic(result.html, compare_report_html(runs, states, html, options.plot.format));
   }
   result.wall_time_s = seconds_since(start);
   logger.info("compare: " + std::to_string(result.figures.size()) + " figures in " +
-              (out_dir / "plots").string());
+              (out_dir / kPlotsDir).string());
   return result;
 }
 

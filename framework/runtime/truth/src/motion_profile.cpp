@@ -1,15 +1,12 @@
 #include <pntfuse/earth.hpp>
 #include <pntfuse/runtime/motion_profile.hpp>
+#include <pntfuse/runtime/output.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cerrno>
 #include <set>
 #include <stdexcept>
-#include <system_error>
-
-#include <unistd.h>
 
 namespace pntfuse::runtime {
 
@@ -255,23 +252,19 @@ std::vector<TrajectorySample> generate_trajectory(const MotionProfile& profile) 
 }
 
 void write_truth_csv(const std::filesystem::path& file, const std::vector<TrajectorySample>& samples) {
-  const std::filesystem::path tmp = file.string() + ".tmp-" + std::to_string(::getpid());
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw std::system_error(errno, std::generic_category(), "cannot write " + tmp.string());
-  std::fputs("t,lat_deg,lon_deg,alt_m,vn,ve,vd,roll_deg,pitch_deg,yaw_deg\n", f);
+  AtomicFile out(file);
+  out.stream() << "t,lat_deg,lon_deg,alt_m,vn,ve,vd,roll_deg,pitch_deg,yaw_deg\n";
   constexpr double r2d = 180.0 / M_PI;
+  char line[320];
   for (const TrajectorySample& s : samples) {
     // + 0.0 turns −0 into 0. %.10g keeps t exact for k / rate with rates like 1, 10, 100 Hz and shortens integers.
-    std::fprintf(f, "%.10g,%.12f,%.12f,%.6f,%.8f,%.8f,%.8f,%.9f,%.9f,%.9f\n", s.t_s, s.lat_rad * r2d,
-                 s.lon_rad * r2d, s.alt_m, s.v_ned.x() + 0.0, s.v_ned.y() + 0.0, s.v_ned.z() + 0.0,
-                 s.rpy_rad.x() * r2d + 0.0, s.rpy_rad.y() * r2d + 0.0, s.rpy_rad.z() * r2d + 0.0);
+    const int n = std::snprintf(line, sizeof line, "%.10g,%.12f,%.12f,%.6f,%.8f,%.8f,%.8f,%.9f,%.9f,%.9f\n", s.t_s,
+                                s.lat_rad * r2d, s.lon_rad * r2d, s.alt_m, s.v_ned.x() + 0.0, s.v_ned.y() + 0.0,
+                                s.v_ned.z() + 0.0, s.rpy_rad.x() * r2d + 0.0, s.rpy_rad.y() * r2d + 0.0,
+                                s.rpy_rad.z() * r2d + 0.0);
+    out.stream().write(line, std::min<std::streamsize>(n, sizeof line - 1));
   }
-  const bool ok = std::ferror(f) == 0;
-  if (std::fclose(f) != 0 || !ok) {
-    std::filesystem::remove(tmp);
-    throw std::runtime_error("error writing " + tmp.string());
-  }
-  std::filesystem::rename(tmp, file);
+  out.commit();
 }
 
 }  // namespace pntfuse::runtime

@@ -34,6 +34,7 @@ struct SummaryInputs {
   std::vector<SensorCounts> counts;
   double wall_time_s = 0.0;
   std::function<void(JsonWriter&)> mode_fields;
+  const RunOptions* run = nullptr;  // for "provenance": the host's part of it
 
   // Everything but counts and mode_fields, from the σ table (epochs x N) written as covariance.csv
   // or filter_sigma.csv; wall time since `started`.

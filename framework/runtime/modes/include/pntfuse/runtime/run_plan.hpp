@@ -44,4 +44,8 @@ struct RunPlan {
 // the inertial block and the IMU grid) and returns the plan. Throws ConfigError.
 RunPlan plan_run(const ResolvedScenario& scenario, const Trajectory& truth);
 
+// Warnings about a plan that is valid but probably not what was meant: an `active` window
+// entirely outside the run span (the sensor gets no update from it). `validate` and `run`.
+void warn_about_plan(const RunPlan& plan, const Logger& logger);
+
 }  // namespace pntfuse::runtime

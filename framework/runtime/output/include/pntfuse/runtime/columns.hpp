@@ -14,6 +14,16 @@ inline constexpr const char* kSummaryJson = "summary.json";
 inline constexpr const char* kErrorBudgetCsv = "error_budget.csv";
 inline constexpr const char* kErrorBudgetDir = "error_budget";
 inline constexpr const char* kRunsDir = "runs";                    // Monte Carlo: runs/run_XXXX.csv
+inline constexpr const char* kPlotsDir = "plots";
+inline constexpr const char* kReportHtml = "report.html";
+// Marks a directory written by pntfuse and lists the run's entries (OutputTransaction).
+inline constexpr const char* kManifestFile = ".pntfuse-output";
+
+// Every entry a run writes: what a new run replaces in its output directory; other entries are
+// the user's and stay.
+inline constexpr const char* kRunEntries[] = {kCovarianceCsv, kFilterSigmaCsv, kMonteCarloCsv, kNeesCsv,
+                                              kSummaryJson,   kErrorBudgetCsv, kErrorBudgetDir, kRunsDir,
+                                              kPlotsDir,      kReportHtml,     kManifestFile};
 
 // Columns. Every per-state file starts with the time column, then one column per state named
 // "<block label>.<state name>" (in monte_carlo.csv one per state and statistic).

@@ -13,8 +13,14 @@
 
 namespace pntfuse::runtime {
 
-// Writes to "<name>.tmp-<pid>" beside the final path; commit() renames it into place. Destroyed
-// without commit (an exception, a failed run) it removes the temporary file.
+// The one way a finished temporary file takes its final name: fsync(temp), then rename(temp,
+// final) in the same directory (OutputTransaction syncs the directories). Throws
+// std::runtime_error naming both paths.
+void commit_file(const std::filesystem::path& temp, const std::filesystem::path& final_path);
+
+// Writes to "<name>.tmp-<pid>" beside the final path; commit() renames it into place
+// (commit_file). Destroyed without commit (an exception, a failed run) it removes the temporary
+// file.
 class AtomicFile {
  public:
   explicit AtomicFile(std::filesystem::path final_path);  // creates parent dirs; throws on failure
@@ -60,6 +66,36 @@ class OutputDirectory {
   std::vector<std::filesystem::path> created_;  // deepest last
   bool keep_ = false;
 };
+
+// One run's output directory as a transaction (docs/cli.md "Outputs"). The constructor checks
+// the target (OutputDirectory) and refuses, unless `force`, a non-empty directory without the
+// manifest (columns.hpp kManifestFile) that marks pntfuse's; then it creates an empty staging
+// directory beside the target (".<name>.pntfuse-staging-XXXXXX") into which the run writes.
+// commit() writes the manifest and puts the staged result in place of the target's run entries
+// (kRunEntries) in one rename(2) exchange, keeping the target's other entries. Destroyed without
+// commit (a failed or refused run) it removes the staging directory: the previous result stays
+// whole. Throws OutputPathError from the constructor, std::runtime_error from commit().
+class OutputTransaction {
+ public:
+  OutputTransaction(std::filesystem::path target, bool force);
+  ~OutputTransaction();
+  OutputTransaction(const OutputTransaction&) = delete;
+  OutputTransaction& operator=(const OutputTransaction&) = delete;
+  const std::filesystem::path& staging() const { return staging_; }
+  const std::filesystem::path& target() const { return target_.path(); }
+  // `partial`: the run was interrupted; the manifest says so (as summary.json does).
+  void commit(bool partial);
+
+ private:
+  OutputDirectory target_;
+  std::filesystem::path dir_;  // the target, canonical: a symbolic link to it stays a link
+  std::filesystem::path staging_;
+  bool committed_ = false;
+};
+
+// SHA-256 as 64 lowercase hex digits (what `sha256sum` prints): of bytes, of a file's content.
+std::string sha256_hex(std::string_view bytes);
+std::string sha256_hex_of_file(const std::filesystem::path& file);  // throws std::runtime_error
 
 // CSV of doubles: a header row, then rows of exactly header.size() values, formatted with
 // std::to_chars (`precision` significant digits like %.*g; 0 = shortest round-trip).
