@@ -4,6 +4,12 @@
 #   <prefix>/lib/pntfuse/plugins/<name>.so    built-in plugins (pntfuse_add_plugin; RPATH $ORIGIN/../..)
 #   <prefix>/include/pntfuse/                 SDK headers (+ testing/conformance.hpp)
 #   <prefix>/lib/cmake/pntfuse/               pntfuseConfig.cmake, version, targets, PntfusePlugin.cmake
+#   <prefix>/lib/pkgconfig/pntfuse.pc         the SDK for pkg-config
+#   <prefix>/bin/mapgen, trajgen              data generators (apps/)
+#   <prefix>/share/pntfuse/configs/, data/    the shipped scenarios and the data they name
+#   <prefix>/share/doc/pntfuse/               README.md, LICENSE, docs/
+#   <prefix>/share/man/man1/pntfuse.1         when help2man is installed (apps/pntfuse)
+#   <prefix>/share/bash-completion/completions/pntfuse
 include(CMakePackageConfigHelpers)
 set(PNTFUSE_CMAKE_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/pntfuse")
 
@@ -42,3 +48,17 @@ install(FILES
   "${PROJECT_BINARY_DIR}/pntfuseConfigVersion.cmake"
   "${PROJECT_SOURCE_DIR}/cmake/PntfusePlugin.cmake"
   DESTINATION "${PNTFUSE_CMAKE_INSTALL_DIR}")
+
+file(RELATIVE_PATH PNTFUSE_PC_TO_PREFIX "/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/")
+string(REGEX REPLACE "/$" "" PNTFUSE_PC_TO_PREFIX "${PNTFUSE_PC_TO_PREFIX}")
+configure_file("${PROJECT_SOURCE_DIR}/cmake/pntfuse.pc.in" "${PROJECT_BINARY_DIR}/pntfuse.pc" @ONLY)
+install(FILES "${PROJECT_BINARY_DIR}/pntfuse.pc" DESTINATION "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
+
+# The scenarios keep their relative paths (configs/x.yaml names ../data/...).
+set(PNTFUSE_SHARE_DIR "${CMAKE_INSTALL_DATADIR}/pntfuse")
+install(DIRECTORY "${PROJECT_SOURCE_DIR}/configs/" DESTINATION "${PNTFUSE_SHARE_DIR}/configs")
+install(DIRECTORY "${PROJECT_SOURCE_DIR}/data/" DESTINATION "${PNTFUSE_SHARE_DIR}/data"
+  PATTERN generated EXCLUDE)
+install(DIRECTORY "${PNTFUSE_GENERATED_DATA_DIR}/" DESTINATION "${PNTFUSE_SHARE_DIR}/data/generated")
+install(DIRECTORY "${PROJECT_SOURCE_DIR}/docs/" DESTINATION "${CMAKE_INSTALL_DOCDIR}/docs")
+install(FILES "${PROJECT_SOURCE_DIR}/README.md" "${PROJECT_SOURCE_DIR}/LICENSE" DESTINATION "${CMAKE_INSTALL_DOCDIR}")

@@ -16,8 +16,10 @@ target_include_directories(pntfuse_sdk PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/sdk/i
 target_link_libraries(pntfuse_sdk PUBLIC Eigen3::Eigen PRIVATE yaml-cpp pntfuse_warnings)
 target_link_options(pntfuse_sdk PRIVATE -Wl,--no-undefined)
 target_compile_features(pntfuse_sdk PUBLIC cxx_std_17)
+# The soname follows the package's SameMinorVersion compatibility (cmake/PntfuseInstall.cmake):
+# libpntfuse_sdk.so.0.1 for every 0.1.z, so a plugin linked against 0.1 never loads a 0.2 SDK.
 set_target_properties(pntfuse_sdk PROPERTIES OUTPUT_NAME pntfuse_sdk EXPORT_NAME sdk
-  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 
 # The host's side of the SDK (sdk/internal/pntfuse/internal/*.hpp): implemented in pntfuse_sdk,
 # never installed, so plugins cannot see it.

@@ -8,3 +8,20 @@ target_link_libraries(pntfuse PRIVATE
   $<TARGET_NAME_IF_EXISTS:pntfuse_runtime_report>)
 set_target_properties(pntfuse PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 install(TARGETS pntfuse RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
+
+# Bash completion (commands and options read from the binary's help at completion time).
+install(FILES pntfuse.bash-completion DESTINATION "${CMAKE_INSTALL_DATADIR}/bash-completion/completions"
+  RENAME pntfuse)
+
+# A man page from `pntfuse --help` when help2man is installed (Debian help2man); none otherwise.
+find_program(PNTFUSE_HELP2MAN help2man)
+if(PNTFUSE_HELP2MAN)
+  add_custom_command(OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/pntfuse.1"
+    COMMAND "${PNTFUSE_HELP2MAN}" --no-info --name "navigation sensor fusion: covariance analysis and Monte Carlo"
+            --output "${CMAKE_CURRENT_BINARY_DIR}/pntfuse.1" "$<TARGET_FILE:pntfuse>"
+    DEPENDS pntfuse COMMENT "help2man: pntfuse.1" VERBATIM)
+  add_custom_target(pntfuse_man ALL DEPENDS "${CMAKE_CURRENT_BINARY_DIR}/pntfuse.1")
+  install(FILES "${CMAKE_CURRENT_BINARY_DIR}/pntfuse.1" DESTINATION "${CMAKE_INSTALL_MANDIR}/man1")
+else()
+  message(STATUS "help2man not found: no man page (install help2man for one)")
+endif()

@@ -36,6 +36,37 @@ install)
            lib/libpntfuse_conformance.a; do
     need_file "$prefix/$f"
   done
+  # Packaging: generators, scenarios with the data they name, docs and licence, pkg-config,
+  # bash completion, the man page when help2man is there, the soname of SameMinorVersion.
+  for f in bin/mapgen bin/trajgen share/pntfuse/configs/figure8_doppler_lidar.yaml \
+           share/pntfuse/configs/ottawa_magnav.yaml share/pntfuse/data/figure8_truth.csv \
+           share/pntfuse/data/profiles/ottawa_survey.yaml share/pntfuse/data/generated/ottawa_truth.csv \
+           share/pntfuse/data/generated/ottawa_anomaly.asc share/doc/pntfuse/LICENSE share/doc/pntfuse/README.md \
+           share/doc/pntfuse/docs/cli.md lib/pkgconfig/pntfuse.pc share/bash-completion/completions/pntfuse; do
+    need_file "$prefix/$f"
+  done
+  grep -q "Apache License" "$prefix/share/doc/pntfuse/LICENSE" || fail "LICENSE is not the Apache licence"
+  for app in mapgen trajgen; do
+    [ "$(runpath_of "$prefix/bin/$app")" = '$ORIGIN/../lib' ] || fail "$app: RUNPATH '$(runpath_of "$prefix/bin/$app")'"
+    "$prefix/bin/$app" --help >/dev/null || fail "installed $app --help failed"
+  done
+  version=$(sed -n 's/^CMAKE_PROJECT_VERSION:STATIC=//p' "$build/CMakeCache.txt")
+  soname=$(readelf -d "$prefix/lib/libpntfuse_sdk.so" | sed -n 's/.*(SONAME).*\[\(.*\)\]/\1/p')
+  [ "$soname" = "libpntfuse_sdk.so.${version%.*}" ] || fail "soname $soname, expected libpntfuse_sdk.so.${version%.*}"
+  export PKG_CONFIG_PATH=$prefix/lib/pkgconfig
+  [ "$(pkg-config --modversion pntfuse)" = "$version" ] || fail "pkg-config version $(pkg-config --modversion pntfuse)"
+  [ "$(realpath "$(pkg-config --variable=plugindir pntfuse)")" = "$(realpath "$prefix/lib/pntfuse/plugins")" ] ||
+    fail "pkg-config plugindir $(pkg-config --variable=plugindir pntfuse)"
+  printf '#include <pntfuse/version.hpp>\nint main() { return pntfuse::kPluginApiVersion == %s ? 0 : 1; }\n' \
+    "$(api_version)" >"$work/pc_test.cpp"
+  # shellcheck disable=SC2046
+  c++ "$work/pc_test.cpp" -o "$work/pc_test" $(pkg-config --cflags --libs pntfuse) || fail "cannot build with pkg-config"
+  LD_LIBRARY_PATH=$prefix/lib "$work/pc_test" || fail "a program built with pkg-config sees another API version"
+  complete_words() {  # COMPREPLY of the installed completion for the words "$@"
+    bash -c 'source "$1"; shift; COMP_WORDS=("$@"); COMP_CWORD=$(($# - 1)); _pntfuse; echo "${COMPREPLY[*]}"' \
+      _ "$prefix/share/bash-completion/completions/pntfuse" "$@"
+  }
+  if command -v help2man >/dev/null; then need_file "$prefix/share/man/man1/pntfuse.1"; fi
   # The host's side of the SDK (framework/sdk/internal) is not installed and not reachable.
   [ ! -e "$prefix/include/pntfuse/internal" ] || fail "internal headers were installed"
   ! grep -rqE 'mark_used|unused_keys|make_config_node|YAML::' "$prefix/include/pntfuse" ||
@@ -55,6 +86,11 @@ install)
         fail "installed host does not list $p without any environment:"$'\n'"$listing"
     done
     echo "installed host lists ${#plugins[@]} built-in plugins with no environment set"
+    [ "$(complete_words "$host" va)" = validate ] || fail "completion of 'va': '$(complete_words "$host" va)'"
+    [ "$(complete_words "$host" run --fo)" = --force ] || fail "completion of 'run --fo': '$(complete_words "$host" run --fo)'"
+    for c in figure8_doppler_lidar ottawa_magnav; do
+      "$host" validate -q "$prefix/share/pntfuse/configs/$c.yaml" >/dev/null || fail "installed configs/$c.yaml does not validate"
+    done
   else
     echo "NOTE: no pntfuse host in the build yet; SDK, plugins and package checked only"
   fi
