@@ -25,8 +25,19 @@ set(PNTFUSE_PLUGIN_SUBDIR "${CMAKE_INSTALL_LIBDIR}/${PNTFUSE_PLUGIN_LIBDIR_SUBDI
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
 set(PNTFUSE_PLUGIN_OUTPUT_DIR "${PROJECT_BINARY_DIR}/${PNTFUSE_PLUGIN_SUBDIR}")
-# Data made by the build (apps/trajgen, apps/mapgen): the Ottawa truth and anomaly map.
-set(PNTFUSE_GENERATED_DATA_DIR "${PROJECT_SOURCE_DIR}/data/generated")
+# Nothing is written into the source tree. The shipped scenarios run from the build tree:
+# <build>/configs/ and <build>/data/ are copies of the source's (refreshed when one changes) and
+# <build>/data/generated/ holds the data the build makes (apps/trajgen, apps/mapgen), so the
+# scenarios' relative paths (../data/...) hold there as in the install tree (share/pntfuse/).
+set(PNTFUSE_CONFIG_DIR "${PROJECT_BINARY_DIR}/configs")
+set(PNTFUSE_GENERATED_DATA_DIR "${PROJECT_BINARY_DIR}/data/generated")
+file(GLOB_RECURSE pntfuse_shipped_files RELATIVE "${PROJECT_SOURCE_DIR}" CONFIGURE_DEPENDS
+  "${PROJECT_SOURCE_DIR}/configs/*" "${PROJECT_SOURCE_DIR}/data/*")
+foreach(file IN LISTS pntfuse_shipped_files)
+  if(NOT file MATCHES "^data/generated/")  # left by builds before the data moved to the build tree
+    configure_file("${PROJECT_SOURCE_DIR}/${file}" "${PROJECT_BINARY_DIR}/${file}" COPYONLY)
+  endif()
+endforeach()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)

@@ -2,8 +2,9 @@
 # Installs pntfuse's build and test dependencies from Debian's packages.
 # Idempotent: returns at once when everything is already present.
 set -euo pipefail
+# help2man: the man page (optional for a build, installed so CI builds and installs it).
 packages=(cmake g++ make libeigen3-dev libyaml-cpp-dev libboost-dev libspdlog-dev libgtest-dev
-          libbenchmark-dev gnuplot-nox)
+          libbenchmark-dev gnuplot-nox help2man)
 # Fuzzing (docs/fuzzing.md) only when asked: PNTFUSE_FUZZ=1.
 if [ "${PNTFUSE_FUZZ:-0}" = 1 ]; then packages+=(clang libclang-rt-dev); fi
 missing=()

@@ -4,4 +4,5 @@
 add_executable(bench_covariance main.cpp)
 target_link_libraries(bench_covariance PRIVATE pntfuse_runtime_modes pntfuse_runtime_scenario
   pntfuse_runtime_loader yaml-cpp pntfuse_warnings)
-target_compile_definitions(bench_covariance PRIVATE PNTFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(bench_covariance PRIVATE PNTFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PNTFUSE_CONFIG_DIR="${PNTFUSE_CONFIG_DIR}")

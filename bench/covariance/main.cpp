@@ -223,7 +223,7 @@ std::filesystem::path with_extra_fogm(const std::filesystem::path& scenario_file
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::filesystem::path scenario = std::string(PNTFUSE_SOURCE_DIR) + "/configs/ottawa_magnav_lidar.yaml";
+  std::filesystem::path scenario = std::string(PNTFUSE_CONFIG_DIR) + "/ottawa_magnav_lidar.yaml";
   int repeats = 7;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];

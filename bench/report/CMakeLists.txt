@@ -3,4 +3,5 @@
 add_executable(bench_report main.cpp)
 target_link_libraries(bench_report PRIVATE pntfuse_runtime_modes pntfuse_runtime_scenario
   pntfuse_runtime_loader pntfuse_runtime_report pntfuse_warnings)
-target_compile_definitions(bench_report PRIVATE PNTFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(bench_report PRIVATE PNTFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PNTFUSE_CONFIG_DIR="${PNTFUSE_CONFIG_DIR}")

@@ -78,7 +78,7 @@ std::string load_average() {
 
 int main(int argc, char** argv) {
   std::filesystem::path scenario_file =
-      std::string(PNTFUSE_SOURCE_DIR) + "/configs/ottawa_magnav_lidar.yaml";
+      std::string(PNTFUSE_CONFIG_DIR) + "/ottawa_magnav_lidar.yaml";
   int repeats = 7;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];

@@ -7,7 +7,9 @@ add_executable(e2e_covariance_tests
 target_link_libraries(e2e_covariance_tests PRIVATE pntfuse::sdk GTest::gtest_main pntfuse_warnings)
 target_compile_definitions(e2e_covariance_tests PRIVATE
   PNTFUSE_BINARY="$<TARGET_FILE:pntfuse>"
-  PNTFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  PNTFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PNTFUSE_CONFIG_DIR="${PNTFUSE_CONFIG_DIR}"
+  PNTFUSE_GENERATED_DATA_DIR="${PNTFUSE_GENERATED_DATA_DIR}")
 add_dependencies(e2e_covariance_tests pntfuse)
 # The shipped configs need these plugins and the generated Ottawa truth and map.
 foreach(dep pntfuse_plugin_pinson15_ned pntfuse_plugin_fogm pntfuse_plugin_ekf pntfuse_plugin_position

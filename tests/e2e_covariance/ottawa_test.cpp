@@ -18,8 +18,8 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kOutage_s = 3500.0;
 constexpr double kGpsSigma_m = 10.0;
 constexpr double kMagSigma_nT = 10.0;
-const fs::path kTruth = kSourceDir / "data" / "generated" / "ottawa_truth.csv";
-const fs::path kMap = kSourceDir / "data" / "generated" / "ottawa_anomaly.asc";
+const fs::path kTruth = fs::path(PNTFUSE_GENERATED_DATA_DIR) / "ottawa_truth.csv";
+const fs::path kMap = fs::path(PNTFUSE_GENERATED_DATA_DIR) / "ottawa_anomaly.asc";
 
 double max_from(const std::vector<double>& v, std::size_t from) {
   return *std::max_element(v.begin() + static_cast<long>(from), v.end());

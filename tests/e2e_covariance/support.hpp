@@ -13,7 +13,7 @@ namespace pntfuse::e2e {
 namespace fs = std::filesystem;
 
 const fs::path kSourceDir = PNTFUSE_SOURCE_DIR;
-const fs::path kConfigs = kSourceDir / "configs";
+const fs::path kConfigs = PNTFUSE_CONFIG_DIR;  // the build tree's copy, beside data/generated/
 
 // A numeric CSV table: header names → columns.
 struct Table {

@@ -14,8 +14,9 @@
 
 namespace pntfuse::test {
 
+// The build tree's copy of configs/NAME, beside the generated data (data/generated/).
 inline std::filesystem::path config_file(const std::string& name) {
-  return std::filesystem::path(PNTFUSE_SOURCE_DIR) / "configs" / name;
+  return std::filesystem::path(PNTFUSE_CONFIG_DIR) / name;
 }
 
 // A resolved scenario plus the loader that keeps its plugin libraries loaded.

@@ -1,5 +1,6 @@
 set(PNTFUSE_TRUTH_TEST_DEFINITIONS
   PNTFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PNTFUSE_GENERATED_DATA_DIR="${PNTFUSE_GENERATED_DATA_DIR}"
   # Public-domain MagNav.jl flight, committed (tests/data/magnavjl-test/README.md); the
   # LGPL NaveGo drive is not, it is used from beside the checkout when present.
   PNTFUSE_MAGNAVJL_DATA="${PROJECT_SOURCE_DIR}/tests/data/magnavjl-test"

@@ -162,7 +162,7 @@ TEST(Trajgen, FigureEightSpecificForceIsContinuous) {
 // The generated 3 h survey (build target truth_data) stays inside the anomaly map's
 // 44.75–45.85°N, 76.45–74.95°W with the asked margins (±0.45° lat, ±0.65° lon of 45.3°N 75.7°W).
 TEST(Trajgen, OttawaSurveyStaysOverTheMap) {
-  const fs::path file = kSource / "data/generated/ottawa_truth.csv";
+  const fs::path file = fs::path(PNTFUSE_GENERATED_DATA_DIR) / "ottawa_truth.csv";
   if (!fs::exists(file)) GTEST_SKIP() << file << " not generated (build target truth_data)";
   const Trajectory traj = Trajectory::load_csv(file);
   const auto& s = traj.samples();
