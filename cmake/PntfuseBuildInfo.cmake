@@ -1,6 +1,7 @@
 # Run at build time (cmake -P) by framework/runtime/modes: writes OUTPUT, a C++ file defining
 # pntfuse::runtime::kGitDescribe (`git describe --always --dirty --tags` of SOURCE_DIR, "unknown"
 # outside a git checkout), rewritten only when the description changes.
+cmake_minimum_required(VERSION 3.20)
 execute_process(COMMAND git -C "${SOURCE_DIR}" describe --always --dirty --tags
   OUTPUT_VARIABLE describe OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE status)
 if(NOT status EQUAL 0 OR describe STREQUAL "")
