@@ -8,7 +8,7 @@
 # PNTFUSE_SKIP_FUZZ=1 skips it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash cmake/setup-deps.sh
+PNTFUSE_BROWSER=1 bash cmake/setup-deps.sh  # with chromium, so the report is tested in a browser
 jobs="${PNTFUSE_JOBS:-2}"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPNTFUSE_BUILD_TESTS=ON >/dev/null
 cmake --build build -j"$jobs"

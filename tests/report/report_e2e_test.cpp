@@ -201,7 +201,19 @@ TEST(ReportCli, RealRunsNavGradeVersusTactical) {
   EXPECT_NE(html.find("final 3σ — figure8-imu-only-hg1700"), std::string::npos);
 }
 
-// Debian's chromium is not installed by CI (≈100+ MB); see docs/plots.md for the manual check.
+// Width and height from a PNG's IHDR chunk (0 x 0 when it is not a PNG).
+std::pair<unsigned, unsigned> png_size(const std::string& png) {
+  if (png.size() < 24 || png.compare(1, 3, "PNG") != 0) return {0, 0};
+  auto be32 = [&](std::size_t at) {
+    unsigned v = 0;
+    for (std::size_t i = 0; i < 4; ++i) v = v << 8 | static_cast<unsigned char>(png[at + i]);
+    return v;
+  };
+  return {be32(16), be32(20)};
+}
+
+// Debian's chromium, installed by the test setup (PNTFUSE_BROWSER=1 bash cmake/setup-deps.sh, as
+// cmake/run-tests.sh does); skipped where it is missing.
 TEST(ReportBrowser, HeadlessChromiumOpensReportWithoutErrors) {
   REQUIRE_GNUPLOT();
   std::string browser;
@@ -227,4 +239,21 @@ TEST(ReportBrowser, HeadlessChromiumOpensReportWithoutErrors) {
   EXPECT_EQ(b.err.find("CONSOLE"), std::string::npos) << b.err;
   EXPECT_EQ(b.err.find("Uncaught"), std::string::npos) << b.err;
   EXPECT_EQ(b.err.find("net::ERR"), std::string::npos) << b.err;
+  EXPECT_NE(b.out.find("<table"), std::string::npos) << "no table rendered";
+
+  // A screenshot at the requested size, with content: the rendered report compresses far worse
+  // than an empty page of the same size.
+  auto screenshot = [&](const std::string& url, const std::string& name) {
+    const Result shot = shell(browser + " --headless --no-sandbox --disable-gpu --hide-scrollbars --no-first-run "
+                                        "--user-data-dir='" + profile.path().string() + "' --window-size=1200,900 "
+                                        "--screenshot='" + (scratch.path() / name).string() + "' '" + url + "'",
+                              scratch.path());
+    EXPECT_EQ(shot.exit_code, 0) << shot.err;
+    return read_text(scratch.path() / name);
+  };
+  const std::string report = screenshot("file://" + r.html.string(), "report.png");
+  const std::string blank = screenshot("about:blank", "blank.png");
+  EXPECT_EQ(png_size(report), (std::pair<unsigned, unsigned>{1200, 900}));
+  EXPECT_EQ(png_size(blank), (std::pair<unsigned, unsigned>{1200, 900}));
+  EXPECT_GT(report.size(), 5 * blank.size()) << "report " << report.size() << " B, blank page " << blank.size() << " B";
 }
