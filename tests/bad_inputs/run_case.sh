@@ -4,7 +4,8 @@
 # runs `pntfuse <args>` with bounded memory and time, and checks: exit code 2, exactly one
 # line starting "error:", that line matching `where:` (an extended regex: the file and a
 # line/row) and containing `error:` (a substring), no crash, no sanitizer report, and no
-# output file under a final name (covariance.csv, summary.json, ... nor a leftover .tmp-).
+# output file under a final name (covariance.csv, summary.json, ... nor a leftover .tmp- or
+# staging directory).
 # usage: run_case.sh PNTFUSE_BINARY CASE_DIR
 set -u
 binary="$1"
@@ -51,6 +52,7 @@ line="$(grep -a '^error:' "$work/.err")"
 printf '%s\n' "$line" | grep -aEq -e "$where" || fail "error line does not match where: $where"
 case "$line" in *"$expected"*) ;; *) fail "error line does not contain: $expected" ;; esac
 left="$(find "$work" \( -name covariance.csv -o -name summary.json -o -name monte_carlo.csv -o -name report.html \
-        -o -name nees.csv -o -name filter_sigma.csv -o -name '*.tmp-*' \) -print | head -n 3)"
+        -o -name nees.csv -o -name filter_sigma.csv -o -name '*.tmp-*' -o -name '*.pntfuse-staging-*' \) -print |
+        head -n 3)"
 [ -z "$left" ] || fail "output left behind: $left"
 printf 'ok %s: %.300s\n' "$name" "$line"

@@ -2,6 +2,7 @@
 #include <pntfuse/runtime/output.hpp>
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -146,7 +147,14 @@ OutputTransaction::OutputTransaction(fs::path target, bool force)
   if (!force && !fs::exists(dir_ / kManifestFile, ec) && !fs::is_empty(dir_, ec))
     throw OutputPathError("output directory " + target_.path().string() + " is not empty and was not written by pntfuse (no " +
                           kManifestFile + "); choose another directory or pass --force to replace its pntfuse outputs");
-  std::string pattern = (dir_.parent_path() / ("." + dir_.filename().string() + ".pntfuse-staging-XXXXXX")).string();
+  // Beside the target, on its file system; a mount point (or /) cannot be renamed, and the
+  // staging directory goes inside it instead (then commit() moves entries, no exchange).
+  struct stat target_stat {}, parent_stat {};
+  const bool mount_point = dir_ == dir_.root_path() || ::stat(dir_.c_str(), &target_stat) != 0 ||
+                           ::stat(dir_.parent_path().c_str(), &parent_stat) != 0 ||
+                           target_stat.st_dev != parent_stat.st_dev;
+  const fs::path staging_parent = mount_point ? dir_ : dir_.parent_path();
+  std::string pattern = (staging_parent / ("." + dir_.filename().string() + ".pntfuse-staging-XXXXXX")).string();
   if (::mkdtemp(pattern.data()) == nullptr)
     throw OutputPathError("cannot create a staging directory beside " + target_.path().string() + ": " + errno_text());
   staging_ = pattern;
@@ -179,24 +187,32 @@ void OutputTransaction::commit(bool partial) {
   sync_or_throw(staging_);
   const fs::path& dir = dir_;
   std::error_code ec;
-  const bool is_working_dir = fs::equivalent(dir, fs::current_path(), ec);
-  if (!is_working_dir && ::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, dir.c_str(), RENAME_EXCHANGE) == 0) {
-    // staging_ now holds the previous contents: the user's entries move back, the rest goes.
-    move_entries(staging_, dir, [](const fs::path& name) { return !is_run_entry(name); });
-  } else {
-    // No exchange (the working directory, or a file system without RENAME_EXCHANGE): the previous
-    // run entries move into the staging directory's .previous, the new ones in, manifest last.
-    const fs::path previous = staging_ / ".previous";
-    fs::create_directory(previous);
-    move_entries(dir, previous, is_run_entry);
-    move_entries(staging_, dir, [](const fs::path& name) { return name != ".previous" && name != kManifestFile; });
-    move_entries(staging_, dir, [](const fs::path& name) { return name == kManifestFile; });
+  const bool exchange = staging_.parent_path() != dir && !fs::equivalent(dir, fs::current_path(), ec);
+  // From here on the staging directory may hold entries to keep: a failure leaves it in place
+  // (its name is in the error) instead of removing it.
+  committed_ = true;
+  try {
+    if (exchange && ::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, dir.c_str(), RENAME_EXCHANGE) == 0) {
+      // staging_ now holds the previous contents: the user's entries move back, the rest goes.
+      move_entries(staging_, dir, [](const fs::path& name) { return !is_run_entry(name); });
+    } else {
+      // No exchange (the working directory, a mount point, a file system without RENAME_EXCHANGE):
+      // the previous run entries move into the staging directory's .previous, the new ones in,
+      // manifest last.
+      const fs::path previous = staging_ / ".previous";
+      fs::create_directory(previous);
+      move_entries(dir, previous, is_run_entry);
+      move_entries(staging_, dir, [](const fs::path& name) { return name != ".previous" && name != kManifestFile; });
+      move_entries(staging_, dir, [](const fs::path& name) { return name == kManifestFile; });
+    }
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string(e.what()) + "; nothing was deleted: see " + dir.string() + " and " +
+                             staging_.string());
   }
   fs::remove_all(staging_, ec);
   sync_or_throw(dir);
   sync_or_throw(dir.parent_path());
   target_.keep();
-  committed_ = true;
 }
 
 namespace {
