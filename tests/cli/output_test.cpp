@@ -101,7 +101,7 @@ TEST(OutputTransaction, ReplacesTheRunEntriesAtCommitLeavingNoStaleFilesAndKeepi
   EXPECT_EQ(pntfuse::test::read_text(target / "notes.txt"), "the user's");
   const std::string manifest = pntfuse::test::read_text(target / kManifestFile);
   EXPECT_NE(manifest.find("partial"), std::string::npos) << manifest;
-  EXPECT_NE(manifest.find("\nruns\nsummary.json\n"), std::string::npos) << manifest;
+  EXPECT_EQ(manifest.substr(manifest.find('\n')), "\nruns\nsummary.json\n") << manifest;  // exactly the entries
   EXPECT_EQ(staging_dirs_beside(target), 0u);
 }
 

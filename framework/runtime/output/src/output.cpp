@@ -171,13 +171,12 @@ OutputTransaction::~OutputTransaction() {
 void OutputTransaction::commit(bool partial) {
   if (committed_) return;
   {
+    std::vector<std::string> names;
+    for (const fs::directory_entry& entry : fs::directory_iterator(staging_)) names.push_back(entry.path().filename());
+    std::sort(names.begin(), names.end());
     AtomicFile manifest(staging_ / kManifestFile);
     manifest.stream() << "pntfuse output directory, " << (partial ? "partial" : "complete")
                       << " (docs/cli.md \"Outputs\"): the next run replaces these entries\n";
-    std::vector<std::string> names;
-    for (const fs::directory_entry& entry : fs::directory_iterator(staging_))
-      if (entry.path().filename() != kManifestFile) names.push_back(entry.path().filename().string());
-    std::sort(names.begin(), names.end());
     for (const std::string& name : names) manifest.stream() << name << "\n";
     manifest.commit();
   }
