@@ -149,9 +149,12 @@ TEST(OutputTransaction, RefusesADirectoryPntfuseDidNotWriteUnlessForced) {
   }
   EXPECT_EQ(tree(target), (std::set<std::string>{kManifestFile, kSummaryJson, "thesis.tex", kRunsDir, "runs/run_0000.csv"}));
   EXPECT_EQ(pntfuse::test::read_text(target / "thesis.tex"), "keep");
-  // An empty directory is anybody's.
+  // An empty directory is anybody's, and one holding only pntfuse's names an older pntfuse's.
   fs::create_directory(dir.path() / "empty");
   EXPECT_NO_THROW(OutputTransaction(dir.path() / "empty", false));
+  fs::create_directories(dir.path() / "legacy" / kRunsDir);
+  std::ofstream(dir.path() / "legacy" / kSummaryJson) << "{}";
+  EXPECT_NO_THROW(OutputTransaction(dir.path() / "legacy", false));
 }
 
 TEST(OutputTransaction, ALinkToTheDirectoryStaysALink) {

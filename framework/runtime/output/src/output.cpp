@@ -144,9 +144,18 @@ void move_entries(const fs::path& from, const fs::path& to, Predicate move) {
 OutputTransaction::OutputTransaction(fs::path target, bool force)
     : target_(std::move(target)), dir_(fs::canonical(target_.path())) {
   std::error_code ec;
-  if (!force && !fs::exists(dir_ / kManifestFile, ec) && !fs::is_empty(dir_, ec))
+  // Only pntfuse's names (an earlier pntfuse's result, from before the manifest) need no --force.
+  std::string foreign;
+  if (!force && !fs::exists(dir_ / kManifestFile, ec))
+    for (const fs::directory_entry& entry : fs::directory_iterator(dir_, ec))
+      if (!is_run_entry(entry.path().filename())) {
+        foreign = entry.path().filename().string();
+        break;
+      }
+  if (!foreign.empty())
     throw OutputPathError("output directory " + target_.path().string() + " is not empty and was not written by pntfuse (no " +
-                          kManifestFile + "); choose another directory or pass --force to replace its pntfuse outputs");
+                          kManifestFile + ", and '" + foreign + "' is not a pntfuse output); choose another directory " +
+                          "or pass --force to replace its pntfuse outputs");
   // Beside the target, on its file system; a mount point (or /) cannot be renamed, and the
   // staging directory goes inside it instead (then commit() moves entries, no exchange).
   struct stat target_stat {}, parent_stat {};

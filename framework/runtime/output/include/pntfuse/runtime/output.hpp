@@ -68,8 +68,10 @@ class OutputDirectory {
 };
 
 // One run's output directory as a transaction (docs/cli.md "Outputs"). The constructor checks
-// the target (OutputDirectory) and refuses, unless `force`, a non-empty directory without the
-// manifest (columns.hpp kManifestFile) that marks pntfuse's; then it creates an empty staging
+// the target (OutputDirectory) and refuses, unless `force`, a directory without the manifest
+// (columns.hpp kManifestFile) that marks pntfuse's and with an entry whose name is not a run
+// entry (kRunEntries; so an empty directory or an older pntfuse's result is accepted); then it
+// creates an empty staging
 // directory beside the target (".<name>.pntfuse-staging-XXXXXX") into which the run writes.
 // commit() writes the manifest and puts the staged result in place of the target's run entries
 // (kRunEntries) in one rename(2) exchange, keeping the target's other entries. Destroyed without
