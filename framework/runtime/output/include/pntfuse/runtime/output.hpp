@@ -71,12 +71,11 @@ class OutputDirectory {
 // the target (OutputDirectory) and refuses, unless `force`, a directory without the manifest
 // (columns.hpp kManifestFile) that marks pntfuse's and with an entry whose name is not a run
 // entry (kRunEntries; so an empty directory or an older pntfuse's result is accepted); then it
-// creates an empty staging
-// directory beside the target (".<name>.pntfuse-staging-XXXXXX") into which the run writes.
-// commit() writes the manifest and puts the staged result in place of the target's run entries
-// (kRunEntries) in one rename(2) exchange, keeping the target's other entries. Destroyed without
-// commit (a failed or refused run) it removes the staging directory: the previous result stays
-// whole. Throws OutputPathError from the constructor, std::runtime_error from commit().
+// creates an empty staging directory beside the target (".<name>.pntfuse-staging-XXXXXX") into
+// which the run writes. commit() writes the manifest and puts the staged result in place of the
+// target's run entries in one rename(2) exchange, keeping the target's other entries. Destroyed
+// without commit (a failed or refused run) it removes the staging directory: the previous result
+// stays whole. Throws OutputPathError from the constructor, std::runtime_error from commit().
 class OutputTransaction {
  public:
   OutputTransaction(std::filesystem::path target, bool force);
@@ -84,7 +83,6 @@ class OutputTransaction {
   OutputTransaction(const OutputTransaction&) = delete;
   OutputTransaction& operator=(const OutputTransaction&) = delete;
   const std::filesystem::path& staging() const { return staging_; }
-  const std::filesystem::path& target() const { return target_.path(); }
   // `partial`: the run was interrupted; the manifest says so (as summary.json does).
   void commit(bool partial);
 
@@ -92,7 +90,7 @@ class OutputTransaction {
   OutputDirectory target_;
   std::filesystem::path dir_;  // the target, canonical: a symbolic link to it stays a link
   std::filesystem::path staging_;
-  bool committed_ = false;
+  bool committed_ = false;  // the swap has begun: the staging directory is no longer removed
 };
 
 // SHA-256 as 64 lowercase hex digits (what `sha256sum` prints): of bytes, of a file's content.
