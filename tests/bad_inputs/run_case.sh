@@ -8,7 +8,7 @@
 # staging directory).
 # usage: run_case.sh PNTFUSE_BINARY CASE_DIR
 set -u
-binary="$1"
+binary="$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"  # the case runs in its own directory
 case_dir="$(cd "$2" && pwd)"
 name="$(basename "$case_dir")"
 common="$(dirname "$case_dir")/_common"
@@ -29,8 +29,8 @@ where="$(field where)"
 
 cd "$work" || exit 1
 if [ -f "$case_dir/gen.sh" ]; then
-  # gen.sh may start from the built plugins: $PNTFUSE_PLUGIN_DIR.
-  PNTFUSE_PLUGIN_DIR="$(dirname "$(find "$(dirname "$binary")/.." -path '*/pntfuse/plugins/position.so' | head -n 1)")" \
+  # gen.sh may start from the built plugins: $PNTFUSE_PLUGIN_DIR, where this binary finds position.so.
+  PNTFUSE_PLUGIN_DIR="$(dirname "$("$binary" plugins position -q | sed -n 's/^file: *//p')")" \
     bash "$case_dir/gen.sh" || fail "gen.sh failed"
 fi
 # Memory is bounded by ulimit -v except under AddressSanitizer (it reserves terabytes of
