@@ -1,5 +1,7 @@
 #include "command.hpp"
 
+#include <pntfuse/config.hpp>
+#include <pntfuse/runtime/plugin_loader.hpp>
 #include <pntfuse/runtime/progress.hpp>
 
 #include <algorithm>
@@ -10,6 +12,35 @@
 namespace pntfuse::cli {
 
 namespace {
+
+// One line, whatever the message contains: control characters (newlines, escape sequences)
+// become spaces, and any quoted excerpt longer than kMaxQuoted characters is shortened, so a
+// 100k-character cell or a binary value cannot flood or drive the terminal.
+constexpr std::size_t kMaxQuoted = 200;
+
+std::string one_line(const std::string& message) {
+  std::string out;
+  out.reserve(std::min<std::size_t>(message.size(), 4096));
+  std::size_t quoted = 0;  // characters inside the current '...' so far
+  bool in_quote = false;
+  for (std::size_t i = 0; i < message.size(); ++i) {
+    char c = message[i];
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
+    if (c == '\'') {
+      in_quote = !in_quote;
+      quoted = 0;
+    } else if (in_quote && ++quoted > kMaxQuoted) {
+      const std::size_t close = message.find('\'', i);
+      const std::size_t end = close == std::string::npos ? message.size() : close;
+      out += "... (" + std::to_string(end - i + kMaxQuoted) + " characters)";
+      i = end - 1;
+      continue;
+    }
+    out += c;
+  }
+  if (out.size() > 4 * kMaxQuoted * 5) out = out.substr(0, 4 * kMaxQuoted * 5) + "...";
+  return out;
+}
 
 std::vector<Command>& registry() {
   static std::vector<Command> table;
@@ -131,15 +162,55 @@ void print_command_help(const Command& command) {
               "  -h, --help        this help\n");
 }
 
-std::unique_ptr<runtime::OutputDirectory> open_output_dir(const std::filesystem::path& dir, bool from_option,
-                                                          const std::function<void(const std::string&)>& fail) {
+void print_error(const std::string& message) {
+  std::fflush(stdout);
+  std::fprintf(stderr, "error: %s\n", one_line(message).c_str());
+}
+
+int print_current_error() {
   try {
-    return std::make_unique<runtime::OutputDirectory>(dir);
+    throw;
+  } catch (const UsageError& e) {
+    print_error(e.what());
+    return kBadInput;
+  } catch (const ConfigError& e) {
+    print_error(e.what());
+    return kBadInput;
+  } catch (const runtime::PluginError& e) {
+    print_error(e.what());
+    return kBadInput;
+  } catch (const std::exception& e) {
+    print_error(e.what());
+    return kRuntimeFailure;
+  } catch (...) {
+    print_error("unknown failure");
+    return kRuntimeFailure;
+  }
+}
+
+namespace {
+template <class T, class... Args>
+std::unique_ptr<T> open_checked(bool from_option, const std::function<void(const std::string&)>& fail,
+                                Args&&... args) {
+  try {
+    return std::make_unique<T>(std::forward<Args>(args)...);
   } catch (const runtime::OutputPathError& e) {
     if (from_option) throw UsageError(std::string("option -o: ") + e.what());
     fail(e.what());
     throw;
   }
+}
+}  // namespace
+
+std::unique_ptr<runtime::OutputTransaction> open_output_transaction(const std::filesystem::path& dir, bool force,
+                                                                    bool from_option,
+                                                                    const std::function<void(const std::string&)>& fail) {
+  return open_checked<runtime::OutputTransaction>(from_option, fail, dir, force);
+}
+
+std::unique_ptr<runtime::OutputDirectory> open_output_dir(const std::filesystem::path& dir, bool from_option,
+                                                          const std::function<void(const std::string&)>& fail) {
+  return open_checked<runtime::OutputDirectory>(from_option, fail, dir);
 }
 
 }  // namespace pntfuse::cli

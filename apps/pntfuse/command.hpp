@@ -76,11 +76,27 @@ struct Host {
   runtime::SpdlogLogger logger;
 };
 
-// The output directory, checked before any computation (runtime::OutputDirectory; remove it
-// unless keep() is called): a bad location is bad input, a UsageError for `-o` (from_option),
-// else whatever `fail(message)` throws (an error at the file's output key).
+// The output location, checked before any computation: a bad one is bad input, a UsageError
+// for `-o` (from_option), else whatever `fail(message)` throws (an error at the file's output
+// key). A run writes through a transaction (runtime::OutputTransaction: staged, swapped in at
+// commit); a study into a directory case by case (runtime::OutputDirectory, removed unless
+// keep() is called), so that finished cases survive an interruption.
+std::unique_ptr<runtime::OutputTransaction> open_output_transaction(const std::filesystem::path& dir, bool force,
+                                                                    bool from_option,
+                                                                    const std::function<void(const std::string&)>& fail);
 std::unique_ptr<runtime::OutputDirectory> open_output_dir(const std::filesystem::path& dir, bool from_option,
                                                           const std::function<void(const std::string&)>& fail);
+
+// Exit codes (docs/cli.md "Exit codes").
+inline constexpr int kRuntimeFailure = 1;
+inline constexpr int kBadInput = 2;
+
+// Prints "error: <message>" as one line on stderr: control characters become spaces and quoted
+// excerpts are cut to 200 characters, so a 100k-character cell cannot flood the terminal.
+void print_error(const std::string& message);
+// In a catch block: prints the exception being handled with print_error and returns its exit
+// code: 2 for bad input (UsageError, ConfigError, PluginError), else 1.
+int print_current_error();
 
 // Prints `pntfuse help <command>` text to stdout.
 void print_command_help(const Command& command);

@@ -4,10 +4,11 @@
 # runs `pntfuse <args>` with bounded memory and time, and checks: exit code 2, exactly one
 # line starting "error:", that line matching `where:` (an extended regex: the file and a
 # line/row) and containing `error:` (a substring), no crash, no sanitizer report, and no
-# output file under a final name (covariance.csv, summary.json, ... nor a leftover .tmp-).
+# output file under a final name (covariance.csv, summary.json, ... nor a leftover .tmp- or
+# staging directory).
 # usage: run_case.sh PNTFUSE_BINARY CASE_DIR
 set -u
-binary="$1"
+binary="$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"  # the case runs in its own directory
 case_dir="$(cd "$2" && pwd)"
 name="$(basename "$case_dir")"
 common="$(dirname "$case_dir")/_common"
@@ -28,7 +29,9 @@ where="$(field where)"
 
 cd "$work" || exit 1
 if [ -f "$case_dir/gen.sh" ]; then
-  bash "$case_dir/gen.sh" || fail "gen.sh failed"
+  # gen.sh may start from the built plugins: $PNTFUSE_PLUGIN_DIR, where this binary finds position.so.
+  PNTFUSE_PLUGIN_DIR="$(dirname "$("$binary" plugins position -q | sed -n 's/^file: *//p')")" \
+    bash "$case_dir/gen.sh" || fail "gen.sh failed"
 fi
 # Memory is bounded by ulimit -v except under AddressSanitizer (it reserves terabytes of
 # shadow address space): PNTFUSE_BAD_INPUT_VMEM_KB=0 turns the limit off (default 4 GiB).
@@ -49,6 +52,7 @@ line="$(grep -a '^error:' "$work/.err")"
 printf '%s\n' "$line" | grep -aEq -e "$where" || fail "error line does not match where: $where"
 case "$line" in *"$expected"*) ;; *) fail "error line does not contain: $expected" ;; esac
 left="$(find "$work" \( -name covariance.csv -o -name summary.json -o -name monte_carlo.csv -o -name report.html \
-        -o -name nees.csv -o -name filter_sigma.csv -o -name '*.tmp-*' \) -print | head -n 3)"
+        -o -name nees.csv -o -name filter_sigma.csv -o -name '*.tmp-*' -o -name '*.pntfuse-staging-*' \) -print |
+        head -n 3)"
 [ -z "$left" ] || fail "output left behind: $left"
 printf 'ok %s: %.300s\n' "$name" "$line"
