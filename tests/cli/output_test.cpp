@@ -245,6 +245,17 @@ TEST(JsonWriter, WritesNestedEscapedJson) {
   EXPECT_EQ(JsonWriter::quote(std::string("\x01", 1)), "\"\\u0001\"");
 }
 
+// Strings from the command line or a path need not be UTF-8; the JSON must stay valid.
+TEST(JsonWriter, ReplacesBytesThatAreNotUtf8) {
+  const std::string fffd = "\xef\xbf\xbd";
+  EXPECT_EQ(JsonWriter::quote("caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x9b\xb0"), "\"caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x9b\xb0\"");
+  EXPECT_EQ(JsonWriter::quote("a\xff" "b"), "\"a" + fffd + "b\"");
+  EXPECT_EQ(JsonWriter::quote("\xc3"), "\"" + fffd + "\"");                   // truncated sequence
+  EXPECT_EQ(JsonWriter::quote("\xc0\xaf"), "\"" + fffd + fffd + "\"");       // overlong '/'
+  EXPECT_EQ(JsonWriter::quote("\xed\xa0\x80"), "\"" + fffd + fffd + fffd + "\"");  // a surrogate
+  EXPECT_EQ(JsonWriter::quote("\xf4\x90\x80\x80"), "\"" + fffd + fffd + fffd + fffd + "\"");  // > U+10FFFF
+}
+
 TEST(JsonWriter, RejectsMisuse) {
   std::ostringstream out;
   JsonWriter json(out);
