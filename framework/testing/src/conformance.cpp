@@ -468,6 +468,26 @@ void check_measurement_processor(const MeasurementProcessor& processor,
   }
 }
 
+namespace {
+
+// Φ against a reference, entry by entry: |ΔΦ_ij| ≤ tol·(|ref_ij| + s_i/s_j) with s the states'
+// scales; the first entry outside is reported, naming the reference (`source` "... gives").
+void expect_phi_near(const Eigen::MatrixXd& Phi, const Eigen::MatrixXd& reference, const Eigen::VectorXd& scale,
+                     const std::vector<std::string>& names, double tol, const char* source) {
+  const Eigen::Index n = Phi.rows();
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const double bound = tol * (std::abs(reference(i, j)) + scale(i) / scale(j));
+      if (!(std::abs(Phi(i, j) - reference(i, j)) <= bound)) {
+        ADD_FAILURE() << "Phi(" << names[i] << ", " << names[j] << ") = " << Phi(i, j) << " but " << source << " "
+                      << reference(i, j) << " (tolerance " << bound << ")";
+        return;
+      }
+    }
+}
+
+}  // namespace
+
 void check_state_block(const StateBlock& block, const BlockChecks& checks) {
   SCOPED_TRACE("state block '" + block.label() + "'");
   const std::vector<std::string> names = block.state_names();
@@ -526,18 +546,8 @@ void check_state_block(const StateBlock& block, const BlockChecks& checks) {
         return y;
       };
       try {
-        const Eigen::MatrixXd J = central_jacobian(f, Eigen::VectorXd::Zero(n), step);
-        for (Eigen::Index i = 0; i < n; ++i)
-          for (Eigen::Index j = 0; j < n; ++j) {
-            const double bound = checks.rel_tol * (std::abs(J(i, j)) + step(i) / step(j));
-            if (!(std::abs(dyn.Phi(i, j) - J(i, j)) <= bound)) {
-              ADD_FAILURE() << "Phi(" << names[i] << ", " << names[j] << ") = " << dyn.Phi(i, j)
-                            << " but central differences of propagate_state give " << J(i, j) << " (tolerance "
-                            << bound << ")";
-              i = n;
-              break;
-            }
-          }
+        expect_phi_near(dyn.Phi, central_jacobian(f, Eigen::VectorXd::Zero(n), step), step, names, checks.rel_tol,
+                        "central differences of propagate_state give");
       } catch (const std::exception& e) {
         ADD_FAILURE() << "propagate_state: " << e.what();
       }
@@ -572,17 +582,7 @@ void check_state_block(const StateBlock& block, const BlockChecks& checks) {
       const double v = P0(i, i) + P(i, i);
       scale(i) = v > 0 ? std::sqrt(v) : 1.0;
     }
-    for (Eigen::Index i = 0; i < n; ++i)
-      for (Eigen::Index j = 0; j < n; ++j) {
-        const double bound = checks.rel_tol * (std::abs(Phi(i, j)) + scale(i) / scale(j));
-        if (!(std::abs(dyn.Phi(i, j) - Phi(i, j)) <= bound)) {
-          ADD_FAILURE() << "Phi(" << names[i] << ", " << names[j] << ") = " << dyn.Phi(i, j)
-                        << " but the RK4 integral of F gives " << Phi(i, j) << " (tolerance "
-                        << bound << ")";
-          i = n;
-          break;
-        }
-      }
+    expect_phi_near(dyn.Phi, Phi, scale, names, checks.rel_tol, "the RK4 integral of F gives");
     expect_covariance_near("Qd against the RK4 integral of FP + PFᵀ + Qc", dyn.Qd, P,
                            checks.rel_tol);
   }
