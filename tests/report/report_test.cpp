@@ -527,7 +527,62 @@ TEST(ReportFigures, MonteCarloLinesAndErrorBudgetShares) {
   EXPECT_NEAR(bands[2].y.back(), 100.0, 1e-6);
 }
 
+// derived.csv as a covariance run with output.derived writes it: t, then the 1-σ of each quantity.
+void write_derived_csv(const fs::path& dir) {
+  std::string csv = "t,horizontal_position,along_track_velocity,heading\n";
+  for (int t = 0; t <= 600; ++t)
+    csv += std::to_string(t) + "," + std::to_string(1.0 + 0.01 * t) + ",0.1,1e-3\n";
+  write_text(dir / "derived.csv", csv);
+}
+
+TEST(ReportFigures, DerivedQuantitiesAsThreeSigmaPerUnit) {
+  TempDir tmp;
+  FixtureOptions o;
+  write_run(tmp.path(), o);
+  write_derived_csv(tmp.path());
+  const auto figs = run_figures(load_run(tmp.path(), 0), PlotOptions{});
+  std::vector<std::string> names;
+  for (const auto& f : figs) names.push_back(f.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"ins_pos", "ins_vel", "ins_tilt", "ins_accel_bias", "ins_gyro_bias",
+                                             "map_bias_value", "derived_position_error", "derived_velocity_error",
+                                             "derived_heading"}));
+  const auto& horizontal = panel_named(figs, "derived.horizontal_position");
+  ASSERT_EQ(horizontal.lines.size(), 2u);
+  EXPECT_NEAR(max_of(horizontal.lines[0].y), 3.0 * 7.0, 1e-9);
+  EXPECT_NEAR(*std::min_element(horizontal.lines[1].y.begin(), horizontal.lines[1].y.end()), -3.0 * 7.0, 1e-9);
+  EXPECT_EQ(horizontal.ylabel, "horizontal_position [m]");
+  EXPECT_EQ(panel_named(figs, "derived.along_track_velocity").ylabel, "along_track_velocity [m/s]");
+  const auto& heading = panel_named(figs, "derived.heading");
+  EXPECT_NEAR(max_of(heading.lines[0].y), 3.0, 1e-9);  // 3 mrad
+  EXPECT_EQ(heading.ylabel, "heading [mrad]");
+  EXPECT_EQ(figs[6].shades.size(), 1u);  // the GPS outage, as in the states' figures
+}
+
 // ---------------------------------------------------------------- files drawn by gnuplot
+
+TEST(ReportPlot, DerivedQuantityFiguresAreDrawnAndInTheReport) {
+  REQUIRE_GNUPLOT();
+  TempDir tmp;
+  FixtureOptions o;
+  write_run(tmp.path(), o);
+  write_derived_csv(tmp.path());
+  PlotOptions opt;
+  opt.width_px = 900;
+  opt.height_px = 700;
+  const PlotResult r = plot_run(tmp.path(), opt);
+  ASSERT_EQ(r.figures.size(), 9u);
+  const std::string html = read_text(r.html);
+  for (const char* name : {"derived_position_error", "derived_velocity_error", "derived_heading"}) {
+    const fs::path f = tmp.path() / "plots" / (std::string(name) + ".png");
+    ASSERT_TRUE(fs::exists(f)) << f;
+    const PngInfo png = png_info(f);
+    EXPECT_TRUE(png.signature_ok && png.iend) << f;
+    EXPECT_EQ(png.width, 900u) << f;
+    EXPECT_EQ(png.height, 700u) << f;
+    EXPECT_GT(png.idat_bytes, 10000u) << f;  // an empty 900x700 frame compresses to ~5 kB
+    EXPECT_NE(html.find("<figure id=\"" + std::string(name) + "\"><img alt=\""), std::string::npos) << name;
+  }
+}
 
 TEST(ReportPlot, PngFiguresHaveRequestedSizeAndContent) {
   REQUIRE_GNUPLOT();

@@ -10,6 +10,8 @@ namespace pntfuse::runtime::report_detail {
 
 namespace {
 
+constexpr const char* kSigmaBlue = "#1f4e9e";  // filter ±3σ in every run figure
+
 const char* palette(std::size_t i) {
   static const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
                                   "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f"};
@@ -104,6 +106,18 @@ void add_group_figures(const Group& g, const std::string& stem_prefix,
     }
     figures.push_back(std::move(fig));
   }
+}
+
+// ±3σ of a column of `table` (its name: the state without `prefix`), as in covariance figures.
+auto sigma_panel(const Table& table, const TimeAxis& axis, const std::string& prefix) {
+  return [&table, &axis, prefix](const std::string& state, const Unit& unit, const Envelope& env) {
+    const auto& t = table.at(kTimeColumn);
+    const auto& sigma = table.at(state.substr(prefix.size()));
+    Panel p;
+    p.lines.push_back(make_line(t, sigma, axis.divisor_s, 3.0 * unit.per_si, env, "±3σ", style(kSigmaBlue, 1.6)));
+    p.lines.push_back(make_line(t, sigma, axis.divisor_s, -3.0 * unit.per_si, env, "", style(kSigmaBlue, 1.6)));
+    return p;
+  };
 }
 
 void error_budget_figures(const RunData& run, const PlotOptions& options, const TimeAxis& axis,
@@ -276,7 +290,7 @@ std::vector<Figure> run_figures(const RunData& run, const PlotOptions& options) 
   std::vector<Figure> figures;
   const TimeAxis axis = time_axis_for(run.t_end_s - run.t_begin_s);
   const auto t_range_s = std::make_pair(run.t_begin_s, run.t_end_s);
-  const char* blue = "#1f4e9e";
+  const char* blue = kSigmaBlue;
   const char* red = "#c8102e";
 
   for (const auto& g : group_states(run.states)) {
@@ -324,21 +338,23 @@ std::vector<Figure> run_figures(const RunData& run, const PlotOptions& options) 
           },
           figures);
     } else {
-      const Table& cov = *run.covariance;
-      const auto& t = cov.at(kTimeColumn);
-      add_group_figures(
-          g, "", "(±3σ)", axis, t_range_s, run.shades, options,
-          [&](const std::string& state, const Unit& unit, const Envelope& env) {
-            Panel p;
-            const auto& sigma = cov.at(state);
-            p.lines.push_back(make_line(t, sigma, axis.divisor_s, 3.0 * unit.per_si, env,
-                                        "±3σ", style(blue, 1.6)));
-            p.lines.push_back(make_line(t, sigma, axis.divisor_s, -3.0 * unit.per_si, env,
-                                        "", style(blue, 1.6)));
-            return p;
-          },
-          figures);
+      add_group_figures(g, "", "(±3σ)", axis, t_range_s, run.shades, options,
+                        sigma_panel(*run.covariance, axis, ""), figures);
     }
+  }
+  if (run.derived && !run.monte_carlo) {
+    // One figure per unit: "derived.<quantity>" names group the columns as states do.
+    std::vector<Group> groups;
+    for (std::size_t c = 1; c < run.derived->columns.size(); ++c) {
+      const std::string& quantity = run.derived->columns[c];
+      const std::string group = file_stem(unit_for_state(quantity).quantity);
+      auto it = std::find_if(groups.begin(), groups.end(), [&](const Group& x) { return x.group == group; });
+      if (it == groups.end()) groups.push_back({"derived", group, {"derived." + quantity}});
+      else it->states.push_back("derived." + quantity);
+    }
+    for (const Group& g : groups)
+      add_group_figures(g, "", "(±3σ)", axis, t_range_s, run.shades, options,
+                        sigma_panel(*run.derived, axis, "derived."), figures);
   }
   error_budget_figures(run, options, axis, figures);
   return figures;

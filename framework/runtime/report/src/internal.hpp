@@ -81,6 +81,7 @@ struct RunData {
   YAML::Node summary;  // parsed summary.json (null when absent)
   std::optional<Table> covariance;
   std::optional<Table> monte_carlo;
+  std::optional<Table> derived;            // derived.csv (output.derived of a covariance run)
   std::vector<Table> runs;                 // runs/run_XXXX.csv, at most max_runs
   std::size_t runs_available = 0;
   std::vector<std::string> states;         // "<label>.<state>", file order
@@ -160,7 +161,8 @@ std::vector<Figure> compare_figures(const std::vector<RunData>& runs,
 // dashed line; a tornado chart per metric of sensitivity.csv.
 std::vector<Figure> study_figures(const fs::path& dir, const YAML::Node& study);
 
-// Quantity and display unit of a state ("pos_n" → position, m, scale 1).
+// Quantity and display unit of a state ("pos_n" → position, m, scale 1) or of a derived quantity
+// ("along_track_position" → position, m).
 struct Unit {
   std::string quantity;  // "position", "velocity", "tilt", "accel bias", "gyro bias", ...
   std::string symbol;    // "m", "m/s", "mrad", "µg", "°/h", "SI"

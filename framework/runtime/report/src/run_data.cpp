@@ -137,6 +137,10 @@ RunData load_run(const fs::path& dir, std::size_t max_runs) {
   if (!run.covariance && !run.monte_carlo)
     throw ReportInputError(dir.string() +
                            ": no covariance.csv or monte_carlo.csv (not a pntfuse output directory)");
+  if (fs::exists(dir / kDerivedCsv)) {
+    run.derived = read_numeric_csv(dir / kDerivedCsv);
+    check_time_column(*run.derived);
+  }
   if (fs::exists(dir / kSummaryJson)) run.summary = parse_json_file(dir / kSummaryJson);
 
   const Table& primary = run.covariance ? *run.covariance : *run.monte_carlo;

@@ -414,6 +414,10 @@ Unit unit_for_state(const std::string& state) {
   constexpr double kPi = 3.14159265358979323846;
   constexpr double kStandardGravity = 9.80665;  // m/s² per g (CGPM 1901)
   const std::string group = state_group(state);
+  // Derived quantities (derived.csv) are σ of positions, velocities and the heading (tilt_d).
+  if (state == "heading") return {"heading", "mrad", 1e3};
+  if (state == "position_3d" || state.find("_position") != std::string::npos) return {"position error", "m", 1.0};
+  if (state.find("_velocity") != std::string::npos) return {"velocity error", "m/s", 1.0};
   if (group == "pos") return {"position error", "m", 1.0};
   if (group == "vel") return {"velocity error", "m/s", 1.0};
   if (group == "tilt") return {"tilt", "mrad", 1e3};

@@ -2,6 +2,7 @@
 // Quantities derived from a covariance run's σ and N/E covariance blocks (docs/studies.md
 // "Quantities"): horizontal and 3-D position, horizontal velocity, heading, and along-track /
 // cross-track position and velocity projected on the truth's heading with the cross terms.
+#include <pntfuse/runtime/columns.hpp>
 #include <pntfuse/types.hpp>
 
 #include <Eigen/Core>
@@ -38,8 +39,6 @@ std::string quantity_problem(const std::vector<std::string>& state_names, const 
 
 // The 1-σ of `quantity` per epoch of `result`. quantity_problem() must be "".
 std::vector<double> quantity_series(const CovarianceResult& result, const std::string& quantity);
-
-inline constexpr const char* kDerivedCsv = "derived.csv";
 
 // derived.csv (output.derived of a covariance run): t, then each named quantity's 1-σ.
 void write_derived_csv(const std::filesystem::path& file, const CovarianceResult& result,

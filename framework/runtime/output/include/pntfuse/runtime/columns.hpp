@@ -10,6 +10,7 @@ inline constexpr const char* kCovarianceCsv = "covariance.csv";    // covariance
 inline constexpr const char* kFilterSigmaCsv = "filter_sigma.csv"; // Monte Carlo: root of the filters' mean variance
 inline constexpr const char* kMonteCarloCsv = "monte_carlo.csv";   // Monte Carlo: ensemble statistics
 inline constexpr const char* kNeesCsv = "nees.csv";
+inline constexpr const char* kDerivedCsv = "derived.csv";      // covariance: 1-σ of output.derived
 inline constexpr const char* kSummaryJson = "summary.json";
 inline constexpr const char* kErrorBudgetCsv = "error_budget.csv";
 inline constexpr const char* kErrorBudgetDir = "error_budget";
@@ -22,8 +23,8 @@ inline constexpr const char* kManifestFile = ".pntfuse-output";
 // Every entry a run writes: what a new run replaces in its output directory; other entries are
 // the user's and stay.
 inline constexpr const char* kRunEntries[] = {kCovarianceCsv, kFilterSigmaCsv, kMonteCarloCsv, kNeesCsv,
-                                              kSummaryJson,   kErrorBudgetCsv, kErrorBudgetDir, kRunsDir,
-                                              kPlotsDir,      kReportHtml,     kManifestFile};
+                                              kDerivedCsv,    kSummaryJson,    kErrorBudgetCsv, kErrorBudgetDir,
+                                              kRunsDir,       kPlotsDir,       kReportHtml,     kManifestFile};
 
 // Columns. Every per-state file starts with the time column, then one column per state named
 // "<block label>.<state name>" (in monte_carlo.csv one per state and statistic).
