@@ -5,7 +5,7 @@ target_link_libraries(study_unit_tests PRIVATE pntfuse_runtime_modes GTest::gtes
 gtest_discover_tests(study_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit)
 
 add_executable(study_e2e_tests study_test.cpp ../e2e_covariance/support.cpp)
-target_link_libraries(study_e2e_tests PRIVATE pntfuse::sdk GTest::gtest_main pntfuse_warnings)
+target_link_libraries(study_e2e_tests PRIVATE pntfuse::sdk pntfuse_report_test_fixtures GTest::gtest_main pntfuse_warnings)
 target_compile_definitions(study_e2e_tests PRIVATE
   PNTFUSE_BINARY="$<TARGET_FILE:pntfuse>"
   PNTFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

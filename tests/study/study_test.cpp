@@ -3,6 +3,7 @@
 // independence, located errors, requirement search against a dense scan, sensitivity against a
 // hand finite difference.
 #include "../e2e_covariance/support.hpp"
+#include "../report/fixtures.hpp"
 
 #include <gtest/gtest.h>
 
@@ -320,13 +321,33 @@ metrics:
   }
 }
 
-bool starts_with_png_signature(const fs::path& file) {
-  const std::string bytes = pntfuse::test::read_text(file).substr(0, 8);
-  return bytes == std::string("\x89PNG\r\n\x1a\n", 8);
+#define REQUIRE_GNUPLOT() \
+  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) GTEST_SKIP() << "gnuplot not installed"
+
+// A whole PNG of the study figures' size (PlotOptions' default) with content drawn in it.
+void expect_drawn_png(const fs::path& file) {
+  const report_test::PngInfo png = report_test::png_info(file);
+  EXPECT_TRUE(png.signature_ok && png.iend) << file;
+  EXPECT_EQ(png.width, 1200u) << file;
+  EXPECT_EQ(png.height, 900u) << file;
+  EXPECT_GT(png.idat_bytes, 20000u) << file;  // an empty 1200x900 frame compresses to ~9 kB
+}
+
+// study.html embeds every figure of plots/ (as a PNG data URI under the figure's file stem).
+void expect_html_embeds_every_figure(const fs::path& out) {
+  const std::string html = pntfuse::test::read_text(out / "study.html");
+  std::size_t images = 0, figures = 0;
+  for (std::size_t at = html.find("data:image/png;base64,"); at != std::string::npos; at = html.find("data:image/png;base64,", at + 1))
+    ++images;
+  for (const auto& entry : fs::directory_iterator(out / "plots")) {
+    ++figures;
+    EXPECT_NE(html.find("<figure id=\"" + entry.path().stem().string() + "\">"), std::string::npos) << entry.path();
+  }
+  EXPECT_EQ(images, figures);
 }
 
 TEST(Study, PlotsMetricVsNumericKeyAndTornadoInStudyHtml) {
-  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) GTEST_SKIP() << "gnuplot not installed";
+  REQUIRE_GNUPLOT();
   pntfuse::test::TempDir work;
   const fs::path study = write_study(work.path(), "plots", R"(vary:
   - key: measurements[doppler_lidar].sigma
@@ -349,8 +370,8 @@ sensitivity:
   const fs::path tornado = plots / "study_sensitivity_horiz_3s_max.png";
   ASSERT_TRUE(fs::exists(vs_key));
   ASSERT_TRUE(fs::exists(tornado));
-  EXPECT_TRUE(starts_with_png_signature(vs_key));
-  EXPECT_TRUE(starts_with_png_signature(tornado));
+  expect_drawn_png(vs_key);
+  expect_drawn_png(tornado);
   EXPECT_FALSE(fs::exists(plots / "study_horiz_3s_max_vs_state_blocks_ins__imu.png"));  // not numeric
   const std::string html = pntfuse::test::read_text(work.path() / "out" / "study.html");
   std::size_t images = 0;
@@ -365,6 +386,74 @@ sensitivity:
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_TRUE(fs::exists(vs_key));
   EXPECT_TRUE(fs::exists(tornado));
+}
+
+TEST(Study, PlotsAHeatmapPerPairOfNumericKeysWithAPanelPerOtherKey) {
+  REQUIRE_GNUPLOT();
+  pntfuse::test::TempDir work;
+  const fs::path study = write_study(work.path(), "heatmap", R"(vary:
+  - key: state_blocks[ins].imu
+    values: [hg1700, hg9900]
+  - key: measurements[doppler_lidar].sigma
+    range: {from: 0.01, to: 0.3, steps: 3, log: true}
+  - key: measurements[baro].sigma
+    values: [0.5, 2.0]
+metrics: [{name: horiz_3s_max, quantity: horizontal_position, max_between: [0, end], scale: 3}]
+requirements: [{metric: horiz_3s_max, max: 5}]
+)");
+  const auto r = pntfuse("study '" + study.string() + "' -o out -q", work.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;  // no gnuplot warnings either
+  const fs::path plots = work.path() / "out" / "plots";
+  const fs::path heatmap =
+      plots / "study_horiz_3s_max_over_measurements_doppler_lidar__sigma_and_measurements_baro__sigma.png";
+  ASSERT_TRUE(fs::exists(heatmap));
+  expect_drawn_png(heatmap);
+  for (const char* key : {"measurements_doppler_lidar__sigma", "measurements_baro__sigma"})
+    EXPECT_TRUE(fs::exists(plots / ("study_horiz_3s_max_vs_" + std::string(key) + ".png"))) << key;
+  EXPECT_FALSE(fs::exists(plots / "study_horiz_3s_max_by_sensors.png"));
+  expect_html_embeds_every_figure(work.path() / "out");
+
+  // Zipped keys are no grid: no heatmap.
+  const fs::path zipped = write_study(work.path(), "zipped", R"(combine: zip
+vary:
+  - key: measurements[doppler_lidar].sigma
+    values: [0.01, 0.1]
+  - key: measurements[baro].sigma
+    values: [0.5, 2.0]
+metrics:
+  - {name: horiz_3s_max, quantity: horizontal_position, max_between: [0, end], scale: 3}
+)");
+  ASSERT_EQ(pntfuse("study '" + zipped.string() + "' -o zipped -q", work.path()).exit_code, 0);
+  EXPECT_FALSE(fs::exists(work.path() / "zipped" / "plots" /
+                          "study_horiz_3s_max_over_measurements_doppler_lidar__sigma_and_measurements_baro__sigma.png"));
+}
+
+TEST(Study, PlotsGroupedBarsPerSensorPairing) {
+  REQUIRE_GNUPLOT();
+  pntfuse::test::TempDir work;
+  const fs::path study = write_study(work.path(), "bars", R"(vary:
+  - sensors:
+      lidar: [doppler_lidar, baro]
+      baro_only: [baro]
+  - key: state_blocks[ins].imu
+    values: [hg9900, hg1700]
+metrics:
+  - {name: horiz_3s_end, quantity: horizontal_position, at: end, scale: 3}
+  - {name: tilt_d_end, quantity: ins.tilt_d, at: end}
+requirements:
+  - {metric: horiz_3s_end, max: 5}
+)");
+  const auto r = pntfuse("study '" + study.string() + "' -o out -q", work.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  const fs::path plots = work.path() / "out" / "plots";
+  for (const char* metric : {"horiz_3s_end", "tilt_d_end"}) {
+    const fs::path bars = plots / ("study_" + std::string(metric) + "_by_sensors.png");
+    ASSERT_TRUE(fs::exists(bars)) << bars;
+    expect_drawn_png(bars);
+  }
+  expect_html_embeds_every_figure(work.path() / "out");
 }
 
 TEST(Study, AFailingCaseIsARowWithItsErrorNotTheEndOfTheStudy) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 
 namespace pntfuse::runtime::report_detail {
 
@@ -427,6 +428,42 @@ bool number_cell(const std::string& text, double& value) {
   return !text.empty() && end == text.c_str() + text.size() && std::isfinite(value);
 }
 
+std::string joined(const std::vector<std::string>& items, const std::string& separator) {
+  std::string out;
+  for (const std::string& item : items) out += (out.empty() ? "" : separator) + item;
+  return out;
+}
+
+// "k=v, ..." of the keys `keys` in a row of study.csv.
+std::string combination(const TextTable& cases, const std::vector<std::string>& row,
+                        const std::vector<std::string>& keys) {
+  std::vector<std::string> parts;
+  for (const std::string& k : keys) parts.push_back(k + "=" + row[cases.column(k)]);
+  return joined(parts, ", ");
+}
+
+// A row of study.csv whose case ran and that holds every column of `columns`.
+bool ok_row(const TextTable& cases, const std::vector<std::string>& row, const std::vector<std::size_t>& columns) {
+  const std::size_t status = cases.column("status");
+  return row.size() > std::max(status, *std::max_element(columns.begin(), columns.end())) && row[status] == "ok";
+}
+
+// The requirement's bounds as dashed horizontal lines over [x_from, x_to].
+std::vector<Line> requirement_lines(const YAML::Node& requirement, double x_from, double x_to) {
+  std::vector<Line> lines;
+  if (!requirement || !std::isfinite(x_from)) return lines;
+  for (const char* bound : {"max", "min"})
+    if (requirement[bound]) {
+      Line limit;
+      limit.x = {x_from, x_to};
+      limit.y = {requirement[bound].as<double>(), requirement[bound].as<double>()};
+      limit.title = std::string("requirement ") + bound;
+      limit.style = style("#000000", 1.5, 2);
+      lines.push_back(limit);
+    }
+  return lines;
+}
+
 // Metric against one numeric varied key: a line per combination of the other varied keys.
 Figure metric_figure(const TextTable& cases, const YAML::Node& axis, const std::vector<std::string>& others,
                      const std::string& metric, const YAML::Node& requirement) {
@@ -434,28 +471,21 @@ Figure metric_figure(const TextTable& cases, const YAML::Node& axis, const std::
   Figure fig;
   fig.name = "study_" + file_stem(metric) + "_vs_" + file_stem(key);
   fig.title = metric + " vs " + key;
-  fig.caption = fig.title + (others.empty() ? "" : ", one line per " + [&] {
-    std::string o;
-    for (const std::string& k : others) o += (o.empty() ? "" : " × ") + k;
-    return o;
-  }());
+  fig.caption = fig.title + (others.empty() ? "" : ", one line per " + joined(others, " × "));
   fig.xlabel = key;
   fig.log_x = axis["log"] && axis["log"].as<bool>();
   Panel panel;
   panel.title = metric;
   panel.ylabel = metric;
   panel.shaded = false;
-  const std::size_t x_col = cases.column(key), y_col = cases.column(metric), status = cases.column("status");
+  const std::size_t x_col = cases.column(key), y_col = cases.column(metric);
   std::map<std::string, Line> lines;  // by the other keys' values
   std::vector<std::string> order;
   double x_min = INFINITY, x_max = -INFINITY;
   for (const auto& row : cases.rows) {
     double x = 0.0, y = 0.0;
-    if (row.size() <= std::max({x_col, y_col, status}) || row[status] != "ok" || !number_cell(row[x_col], x) ||
-        !number_cell(row[y_col], y))
-      continue;
-    std::string title;
-    for (const std::string& k : others) title += (title.empty() ? "" : ", ") + k + "=" + row[cases.column(k)];
+    if (!ok_row(cases, row, {x_col, y_col}) || !number_cell(row[x_col], x) || !number_cell(row[y_col], y)) continue;
+    const std::string title = combination(cases, row, others);
     if (!lines.count(title)) order.push_back(title);
     Line& line = lines[title];
     line.title = title;
@@ -469,16 +499,146 @@ Figure metric_figure(const TextTable& cases, const YAML::Node& axis, const std::
     line.style = std::string("with linespoints lc rgb '") + palette(i) + "' lw 2 pt 7 ps 0.6";
     panel.lines.push_back(line);
   }
-  if (requirement && std::isfinite(x_min))
-    for (const char* bound : {"max", "min"})
-      if (requirement[bound]) {
-        Line limit;
-        limit.x = {x_min, x_max};
-        limit.y = {requirement[bound].as<double>(), requirement[bound].as<double>()};
-        limit.title = std::string("requirement ") + bound;
-        limit.style = style("#000000", 1.5, 2);
-        panel.lines.push_back(limit);
+  for (Line& limit : requirement_lines(requirement, x_min, x_max)) panel.lines.push_back(std::move(limit));
+  fig.panels.push_back(std::move(panel));
+  return fig;
+}
+
+// A grid value as a tic label: a log range's values have more digits than the figure shows.
+std::string tic_label(double value) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", value);
+  return buf;
+}
+
+// The distinct numbers of a column over the rows that ran, ascending.
+std::set<double> distinct_numbers(const TextTable& cases, std::size_t column) {
+  std::set<double> values;
+  for (const auto& row : cases.rows) {
+    double v = 0.0;
+    if (ok_row(cases, row, {column}) && number_cell(row[column], v)) values.insert(v);
+  }
+  return values;
+}
+
+// Metric over two numeric varied keys of a grid: a cell per case on the grid of their values
+// (evenly spaced per value, so a log range is drawn on a log scale), a panel per combination of
+// the other keys (6 per figure), × on the cases that fail the metric's requirement.
+void heatmap_figures(const TextTable& cases, const std::string& key_x, const std::string& key_y,
+                     const std::vector<std::string>& others, const std::string& metric, std::vector<Figure>& figures) {
+  const std::size_t x_col = cases.column(key_x), y_col = cases.column(key_y), z_col = cases.column(metric),
+                    pass_col = cases.column("pass_" + metric);
+  const auto xs = distinct_numbers(cases, x_col), ys = distinct_numbers(cases, y_col);
+  if (xs.size() < 2 || ys.size() < 2) return;
+  auto index_of = [](const std::set<double>& values, double v) {
+    return static_cast<double>(std::distance(values.begin(), values.find(v)));
+  };
+  std::map<std::string, std::map<std::pair<double, double>, double>> cells;  // per combination
+  std::map<std::string, Line> failing;
+  std::vector<std::string> order;
+  for (const auto& row : cases.rows) {
+    double x = 0.0, y = 0.0, z = 0.0;
+    if (!ok_row(cases, row, {x_col, y_col, z_col}) || !number_cell(row[x_col], x) || !number_cell(row[y_col], y) ||
+        !number_cell(row[z_col], z))
+      continue;
+    const std::string title = combination(cases, row, others);
+    if (!cells.count(title)) order.push_back(title);
+    cells[title][{index_of(xs, x), index_of(ys, y)}] = z;
+    if (pass_col < row.size() && row[pass_col] == "fail") {
+      failing[title].x.push_back(index_of(xs, x));
+      failing[title].y.push_back(index_of(ys, y));
+    }
+  }
+  for (std::size_t first = 0; first < order.size(); first += 6) {
+    const std::size_t n = std::min<std::size_t>(6, order.size() - first);
+    Figure fig;
+    fig.name = "study_" + file_stem(metric) + "_over_" + file_stem(key_x) + "_and_" + file_stem(key_y);
+    if (order.size() > 6) fig.name += "_" + std::to_string(first / 6 + 1);
+    fig.title = metric + " over " + key_x + " × " + key_y;
+    fig.caption = fig.title + (others.empty() ? "" : ", a panel per " + joined(others, " × ")) +
+                  (pass_col < cases.header.size() ? "; × marks the cases failing the requirement" : "");
+    fig.xlabel = key_x;
+    fig.xrange = std::make_pair(-0.5, static_cast<double>(xs.size()) - 0.5);
+    set_layout(fig, n);
+    for (std::size_t c = first; c < first + n; ++c) {
+      Panel panel;
+      panel.title = order[c].empty() ? metric : metric + ": " + order[c];
+      panel.ylabel = key_y;
+      panel.shaded = false;
+      panel.nan_is_hole = true;
+      panel.yrange = std::make_pair(-0.5, static_cast<double>(ys.size()) - 0.5);
+      for (const double v : xs) panel.xtics.emplace_back(index_of(xs, v), tic_label(v));
+      for (const double v : ys) panel.ytics.emplace_back(index_of(ys, v), tic_label(v));
+      Line image;  // every cell of the grid, in scan order; a case without a value is a hole
+      for (std::size_t j = 0; j < ys.size(); ++j)
+        for (std::size_t i = 0; i < xs.size(); ++i) {
+          const auto& by_cell = cells[order[c]];
+          const auto it = by_cell.find({static_cast<double>(i), static_cast<double>(j)});
+          image.x.push_back(static_cast<double>(i));
+          image.y.push_back(static_cast<double>(j));
+          image.y_low.push_back(it == by_cell.end() ? NAN : it->second);
+        }
+      image.style = "with image";
+      panel.lines.push_back(std::move(image));
+      if (failing.count(order[c])) {
+        Line fails = failing[order[c]];
+        fails.style = "with points pt 2 ps 2 lw 2 lc rgb '#ffffff'";
+        panel.lines.push_back(std::move(fails));
       }
+      fig.panels.push_back(std::move(panel));
+    }
+    figures.push_back(std::move(fig));
+  }
+}
+
+// Metric per sensor pairing: a group of bars per pairing, a bar per combination of the other
+// (categorical) varied keys, the requirement as a dashed line.
+Figure pairing_bars_figure(const TextTable& cases, const std::vector<std::string>& pairings,
+                           const std::vector<std::string>& others, const std::string& metric,
+                           const YAML::Node& requirement) {
+  Figure fig;
+  fig.name = "study_" + file_stem(metric) + "_by_sensors";
+  fig.title = metric + " per sensor pairing";
+  fig.caption = fig.title + (others.empty() ? "" : ", a bar per " + joined(others, " × "));
+  fig.xlabel = "sensors";
+  fig.xrange = std::make_pair(-0.6, static_cast<double>(pairings.size()) - 0.4);
+  Panel panel;
+  panel.title = metric;
+  panel.ylabel = metric;
+  panel.shaded = false;
+  for (std::size_t g = 0; g < pairings.size(); ++g) panel.xtics.emplace_back(static_cast<double>(g), pairings[g]);
+  const std::size_t s_col = cases.column("sensors"), y_col = cases.column(metric);
+  std::map<std::string, std::vector<std::pair<std::size_t, double>>> bars;  // combination → (pairing, value)
+  std::vector<std::string> order;
+  for (const auto& row : cases.rows) {
+    double y = 0.0;
+    const auto g = std::find(pairings.begin(), pairings.end(), row.size() > s_col ? row[s_col] : "");
+    if (!ok_row(cases, row, {s_col, y_col}) || g == pairings.end() || !number_cell(row[y_col], y)) continue;
+    const std::string title = combination(cases, row, others);
+    if (!bars.count(title)) order.push_back(title);
+    bars[title].emplace_back(static_cast<std::size_t>(g - pairings.begin()), y);
+  }
+  const double width = 0.8 / static_cast<double>(std::max<std::size_t>(order.size(), 1));
+  double lo = 0.0, hi = 0.0;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    Line line;
+    for (const auto& [g, y] : bars[order[k]]) {
+      line.x.push_back(static_cast<double>(g) - 0.4 + width * (static_cast<double>(k) + 0.5));
+      line.y.push_back(y);
+      line.y_low.push_back(width);
+      lo = std::min(lo, y), hi = std::max(hi, y);
+    }
+    line.title = order[k].empty() ? metric : order[k];
+    line.style = std::string("with boxes fs solid 0.85 lc rgb '") + palette(k) + "'";
+    panel.lines.push_back(std::move(line));
+  }
+  for (Line& limit : requirement_lines(order.empty() ? YAML::Node() : requirement, -0.6,
+                                       static_cast<double>(pairings.size()) - 0.4)) {
+    lo = std::min(lo, limit.y.front()), hi = std::max(hi, limit.y.front());
+    panel.lines.push_back(std::move(limit));
+  }
+  // From zero, where the bars stand (the widths in y_low are no values).
+  panel.yrange = std::make_pair(lo < 0.0 ? lo - 0.05 * (hi - lo) : 0.0, hi + 0.08 * (hi - lo) + (hi == lo ? 1.0 : 0.0));
   fig.panels.push_back(std::move(panel));
   return fig;
 }
@@ -520,16 +680,35 @@ std::vector<Figure> study_figures(const fs::path& dir, const YAML::Node& study) 
   for (const YAML::Node& m : study["metrics"]) metrics.push_back(m["name"].as<std::string>());
   std::map<std::string, YAML::Node> requirements;
   for (const YAML::Node& r : study["requirements"]) requirements[r["metric"].as<std::string>()] = r;
+  auto requirement = [&](const std::string& metric) {
+    return requirements.count(metric) ? requirements[metric] : YAML::Node();
+  };
   std::vector<std::string> columns;  // of the varied keys
   for (const YAML::Node& a : study["vary"]) columns.push_back(a["key"] ? a["key"].as<std::string>() : "sensors");
-  for (const YAML::Node& a : study["vary"]) {
-    if (!a["key"] || !a["numeric"] || !a["numeric"].as<bool>() || a["values"].size() < 2) continue;
+  auto others_than = [&](const std::vector<std::string>& keys) {
     std::vector<std::string> others;
     for (const std::string& c : columns)
-      if (c != a["key"].as<std::string>()) others.push_back(c);
-    for (const std::string& metric : metrics)
-      figures.push_back(metric_figure(cases, a, others, metric, requirements.count(metric) ? requirements[metric] : YAML::Node()));
-  }
+      if (std::find(keys.begin(), keys.end(), c) == keys.end()) others.push_back(c);
+    return others;
+  };
+  std::vector<std::string> numeric;  // varied keys with a line to draw
+  for (const YAML::Node& a : study["vary"])
+    if (a["key"] && a["numeric"] && a["numeric"].as<bool>() && a["values"].size() >= 2) {
+      numeric.push_back(a["key"].as<std::string>());
+      for (const std::string& metric : metrics)
+        figures.push_back(metric_figure(cases, a, others_than({numeric.back()}), metric, requirement(metric)));
+    }
+  if (study["combine"] && study["combine"].as<std::string>() == "grid")
+    for (std::size_t i = 0; i < numeric.size(); ++i)
+      for (std::size_t j = i + 1; j < numeric.size(); ++j)
+        for (const std::string& metric : metrics)
+          heatmap_figures(cases, numeric[i], numeric[j], others_than({numeric[i], numeric[j]}), metric, figures);
+  // With a numeric key, the pairings are lines of its figures already.
+  for (const YAML::Node& a : study["vary"])
+    if (a["sensors"] && a["values"].size() >= 2 && numeric.empty())
+      for (const std::string& metric : metrics)
+        figures.push_back(pairing_bars_figure(cases, a["values"].as<std::vector<std::string>>(),
+                                              others_than({"sensors"}), metric, requirement(metric)));
   if (fs::exists(dir / "sensitivity.csv")) {
     const TextTable sens = read_table(dir / "sensitivity.csv");
     for (const std::string& metric : metrics) figures.push_back(tornado_figure(sens, metric));

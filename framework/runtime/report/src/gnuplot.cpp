@@ -221,6 +221,16 @@ Gnuplot::Rendered Gnuplot::render(const Figure& figure, const fs::path& out_dir,
                << num(panel.xtics[i].first);
       script << ") rotate by -30\n";
     }
+    if (panel.ytics.empty()) {
+      script << "set ytics autofreq\n";
+    } else {
+      script << "set ytics (";
+      for (std::size_t i = 0; i < panel.ytics.size(); ++i)
+        script << (i ? ", " : "") << quoted(panel.ytics[i].second) << " " << num(panel.ytics[i].first);
+      script << ")\n";
+    }
+    // A skipped point would shift an image's remaining cells off its grid.
+    if (panel.nan_is_hole) script << "unset datafile missing\n";
     std::vector<std::string> shade_labels;
     std::vector<std::string> plots;
     if (panel.shaded) {
@@ -263,6 +273,7 @@ Gnuplot::Rendered Gnuplot::render(const Figure& figure, const fs::path& out_dir,
     for (std::size_t i = 0; i < plots.size(); ++i) script << (i ? ", \\\n     " : "") << plots[i];
     script << "\n";
     if (panel.shaded && !figure.shades.empty()) script << "unset object\n";
+    if (panel.nan_is_hole) script << "set datafile missing 'NaN'\n";
   }
   script << "unset multiplot\nunset output\n";
   const std::string script_text = script.str();

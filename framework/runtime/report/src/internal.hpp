@@ -94,7 +94,9 @@ YAML::Node parse_json_file(const fs::path& file);  // throws ReportInputError wi
 
 // --- figure model, rendered by gnuplot ---
 struct Line {
-  std::vector<double> x, y, y_low;  // y_low non-empty: a band (filledcurves / boxes)
+  // y_low non-empty: a third column, the lower edge of a band (filledcurves), the width of each
+  // box (grouped bars) or the value of each cell (image).
+  std::vector<double> x, y, y_low;
   std::string title;                // empty: no key entry
   std::string style;                // gnuplot "with ..." clause
 };
@@ -104,9 +106,11 @@ struct Panel {
   std::string ylabel;
   std::vector<Line> lines;
   std::vector<std::pair<double, std::string>> xtics;  // custom tic labels (bar charts)
+  std::vector<std::pair<double, std::string>> ytics;  // custom tic labels (heatmaps)
   std::optional<std::pair<double, double>> yrange;
   bool shaded = true;         // draw the figure's shades
   bool shades_in_front = false;  // over opaque content (stacked areas), translucent
+  bool nan_is_hole = false;   // NaN is a blank cell of an image, not a skipped point
 };
 
 struct Figure {
@@ -158,7 +162,9 @@ std::vector<Figure> compare_figures(const std::vector<RunData>& runs,
 
 // Figures of a study directory (study.json, study.csv, sensitivity.csv): each metric against
 // each numeric varied key, one line per combination of the other keys, the requirement as a
-// dashed line; a tornado chart per metric of sensitivity.csv.
+// dashed line; a heatmap per metric and pair of numeric keys of a grid, a panel per combination
+// of the other keys; grouped bars per metric over the sensor pairings when no numeric key
+// varies; a tornado chart per metric of sensitivity.csv.
 std::vector<Figure> study_figures(const fs::path& dir, const YAML::Node& study);
 
 // Quantity and display unit of a state ("pos_n" → position, m, scale 1) or of a derived quantity
