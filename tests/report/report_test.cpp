@@ -558,6 +558,80 @@ TEST(ReportFigures, DerivedQuantitiesAsThreeSigmaPerUnit) {
   EXPECT_EQ(figs[6].shades.size(), 1u);  // the GPS outage, as in the states' figures
 }
 
+// A study directory by hand: study.json's vary entries and study.csv rows (case, keys, metric,
+// pass_m, pass, status, error).
+std::vector<Figure> figures_of_study(const fs::path& dir, const std::string& combine, const std::string& vary,
+                                     const std::string& key_columns, const std::vector<std::string>& rows) {
+  write_text(dir / "study.json", "{\"name\": \"s\", \"combine\": \"" + combine + "\", \"vary\": [" + vary +
+                                     "], \"metrics\": [{\"name\": \"m\"}], \"requirements\": [{\"metric\": \"m\", \"max\": 50}]}\n");
+  std::string csv = "case," + key_columns + ",m,pass_m,pass,status,error\n";
+  for (std::size_t i = 0; i < rows.size(); ++i) csv += std::to_string(i + 1) + "," + rows[i] + "\n";
+  write_text(dir / "study.csv", csv);
+  return study_figures(dir, parse_json_file(dir / "study.json"));
+}
+
+TEST(ReportFigures, StudyHeatmapCellsOnTheGridWithHolesAndFailures) {
+  TempDir tmp;
+  const auto figs = figures_of_study(
+      tmp.path(), "grid",
+      R"({"key": "a", "numeric": true, "log": true, "values": ["0.1", "1", "10"]},
+         {"key": "b", "numeric": true, "log": false, "values": ["1", "2"]},
+         {"key": "imu", "numeric": false, "log": false, "values": ["x"]})",
+      "a,b,imu",
+      {"0.1,1,x,10,pass,pass,ok,", "1,1,x,20,pass,pass,ok,", "10,1,x,60,fail,fail,ok,",
+       "0.1,2,x,11,pass,pass,ok,", "1,2,x,,,,failed,breakdown", "10,2,x,never,fail,fail,ok,"});
+  const auto heatmap = std::find_if(figs.begin(), figs.end(), [](const Figure& f) { return f.name == "study_m_over_a_and_b"; });
+  ASSERT_NE(heatmap, figs.end());
+  ASSERT_EQ(heatmap->panels.size(), 1u);  // one combination of the other key
+  const Panel& p = heatmap->panels.front();
+  EXPECT_EQ(p.title, "m: imu=x");
+  ASSERT_EQ(p.lines.size(), 2u);
+  // Scan order, x fastest; the failed case and `never` are holes.
+  EXPECT_EQ(p.lines[0].x, (std::vector<double>{0, 1, 2, 0, 1, 2}));
+  EXPECT_EQ(p.lines[0].y, (std::vector<double>{0, 0, 0, 1, 1, 1}));
+  const auto& z = p.lines[0].y_low;
+  ASSERT_EQ(z.size(), 6u);
+  EXPECT_EQ(z[0], 10.0);
+  EXPECT_EQ(z[3], 11.0);
+  EXPECT_TRUE(std::isnan(z[4]) && std::isnan(z[5]));
+  EXPECT_TRUE(p.nan_is_hole);
+  EXPECT_EQ(p.lines[1].x, (std::vector<double>{2}));  // the failing case with a value
+  EXPECT_EQ(p.xtics.back().second, "10");
+  EXPECT_EQ(figs.size(), 3u);  // with m vs a and m vs b; no bars without a sensors key
+
+  TempDir zipped;
+  const auto none = figures_of_study(
+      zipped.path(), "zip",
+      R"({"key": "a", "numeric": true, "log": false, "values": ["1", "2"]},
+         {"key": "b", "numeric": true, "log": false, "values": ["1", "2"]})",
+      "a,b", {"1,1,10,pass,pass,ok,", "2,2,20,pass,pass,ok,"});
+  EXPECT_TRUE(std::none_of(none.begin(), none.end(), [](const Figure& f) { return f.name.find("_over_") != std::string::npos; }));
+}
+
+TEST(ReportFigures, StudyBarsPerPairingOnALogAxisWhenFarApart) {
+  TempDir tmp;
+  // The zipped LiDAR σ is one value twice: not a varied key, so bars rather than a line.
+  const auto figs = figures_of_study(
+      tmp.path(), "zip",
+      R"({"sensors": "sensors", "numeric": false, "log": false, "values": ["gps_only", "both"]},
+         {"key": "lidar", "numeric": true, "log": false, "values": ["0.2", "0.2"]})",
+      "sensors,lidar", {"gps_only,0.2,1846,fail,fail,ok,", "both,0.2,13.9,pass,pass,ok,"});
+  ASSERT_EQ(figs.size(), 1u);
+  const Figure& bars = figs.front();
+  EXPECT_EQ(bars.name, "study_m_by_sensors");
+  EXPECT_TRUE(bars.log_y);
+  const Panel& p = bars.panels.front();
+  ASSERT_EQ(p.lines.size(), 2u);  // one combination of the other key, the requirement
+  EXPECT_EQ(p.lines[0].title, "lidar=0.2");
+  EXPECT_EQ(p.lines[0].y, (std::vector<double>{1846, 13.9}));
+  EXPECT_EQ(p.lines[0].x, (std::vector<double>{0, 1}));
+  EXPECT_EQ(p.lines[1].y, (std::vector<double>{50, 50}));
+  EXPECT_EQ(p.xtics[1].second, "both");
+  ASSERT_TRUE(p.yrange);
+  EXPECT_LT(p.yrange->first, 13.9);
+  EXPECT_GT(p.yrange->second, 1846.0);
+}
+
 // ---------------------------------------------------------------- files drawn by gnuplot
 
 TEST(ReportPlot, DerivedQuantityFiguresAreDrawnAndInTheReport) {

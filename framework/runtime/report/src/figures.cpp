@@ -619,14 +619,14 @@ Figure pairing_bars_figure(const TextTable& cases, const std::vector<std::string
     bars[title].emplace_back(static_cast<std::size_t>(g - pairings.begin()), y);
   }
   const double width = 0.8 / static_cast<double>(std::max<std::size_t>(order.size(), 1));
-  double lo = 0.0, hi = 0.0;
+  double lo = 0.0, hi = 0.0, smallest = INFINITY;
   for (std::size_t k = 0; k < order.size(); ++k) {
     Line line;
     for (const auto& [g, y] : bars[order[k]]) {
       line.x.push_back(static_cast<double>(g) - 0.4 + width * (static_cast<double>(k) + 0.5));
       line.y.push_back(y);
       line.y_low.push_back(width);
-      lo = std::min(lo, y), hi = std::max(hi, y);
+      lo = std::min(lo, y), hi = std::max(hi, y), smallest = std::min(smallest, y);
     }
     line.title = order[k].empty() ? metric : order[k];
     line.style = std::string("with boxes fs solid 0.85 lc rgb '") + palette(k) + "'";
@@ -635,10 +635,15 @@ Figure pairing_bars_figure(const TextTable& cases, const std::vector<std::string
   for (Line& limit : requirement_lines(order.empty() ? YAML::Node() : requirement, -0.6,
                                        static_cast<double>(pairings.size()) - 0.4)) {
     lo = std::min(lo, limit.y.front()), hi = std::max(hi, limit.y.front());
+    smallest = std::min(smallest, limit.y.front());
     panel.lines.push_back(std::move(limit));
   }
-  // From zero, where the bars stand (the widths in y_low are no values).
-  panel.yrange = std::make_pair(lo < 0.0 ? lo - 0.05 * (hi - lo) : 0.0, hi + 0.08 * (hi - lo) + (hi == lo ? 1.0 : 0.0));
+  // Pairings apart by orders of magnitude (an unaided IMU against an aided one) on a log axis;
+  // else from zero, where the bars stand (the widths in y_low are no values).
+  fig.log_y = smallest > 0.0 && hi > 100.0 * smallest;
+  panel.yrange = fig.log_y ? std::make_pair(smallest / 2.0, hi * 2.0)
+                           : std::make_pair(lo < 0.0 ? lo - 0.05 * (hi - lo) : 0.0,
+                                            hi + 0.08 * (hi - lo) + (hi == lo ? 1.0 : 0.0));
   fig.panels.push_back(std::move(panel));
   return fig;
 }
@@ -691,9 +696,13 @@ std::vector<Figure> study_figures(const fs::path& dir, const YAML::Node& study) 
       if (std::find(keys.begin(), keys.end(), c) == keys.end()) others.push_back(c);
     return others;
   };
+  auto varies = [](const YAML::Node& axis) {  // zipped lists may repeat one value
+    const auto values = axis["values"].as<std::vector<std::string>>();
+    return std::set<std::string>(values.begin(), values.end()).size() >= 2;
+  };
   std::vector<std::string> numeric;  // varied keys with a line to draw
   for (const YAML::Node& a : study["vary"])
-    if (a["key"] && a["numeric"] && a["numeric"].as<bool>() && a["values"].size() >= 2) {
+    if (a["key"] && a["numeric"] && a["numeric"].as<bool>() && varies(a)) {
       numeric.push_back(a["key"].as<std::string>());
       for (const std::string& metric : metrics)
         figures.push_back(metric_figure(cases, a, others_than({numeric.back()}), metric, requirement(metric)));
@@ -705,7 +714,7 @@ std::vector<Figure> study_figures(const fs::path& dir, const YAML::Node& study) 
           heatmap_figures(cases, numeric[i], numeric[j], others_than({numeric[i], numeric[j]}), metric, figures);
   // With a numeric key, the pairings are lines of its figures already.
   for (const YAML::Node& a : study["vary"])
-    if (a["sensors"] && a["values"].size() >= 2 && numeric.empty())
+    if (a["sensors"] && varies(a) && numeric.empty())
       for (const std::string& metric : metrics)
         figures.push_back(pairing_bars_figure(cases, a["values"].as<std::vector<std::string>>(),
                                               others_than({"sensors"}), metric, requirement(metric)));

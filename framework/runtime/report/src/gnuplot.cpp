@@ -205,6 +205,7 @@ Gnuplot::Rendered Gnuplot::render(const Figure& figure, const fs::path& out_dir,
            << "set ylabel " << quoted(panel.ylabel) << "\n"
            << "set xlabel " << quoted(figure.xlabel) << "\n";
     script << (figure.log_x ? "set logscale x\n" : "unset logscale x\n");
+    script << (figure.log_y ? "set logscale y\n" : "unset logscale y\n");
     if (figure.xrange)
       script << "set xrange [" << num(figure.xrange->first) << ":" << num(figure.xrange->second)
              << "]\n";

@@ -119,7 +119,7 @@ struct Figure {
   std::string caption;
   std::string xlabel;
   std::optional<std::pair<double, double>> xrange;
-  bool log_x = false;
+  bool log_x = false, log_y = false;
   int rows = 1, cols = 1;
   std::vector<Panel> panels;
   std::vector<Shade> shades;  // in x units

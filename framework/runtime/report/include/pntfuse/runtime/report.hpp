@@ -1,6 +1,6 @@
 #pragma once
 // Figures and the HTML report of a run, drawn from the output files of its output directory
-// (docs/cli.md "Outputs": covariance.csv, monte_carlo.csv, runs/run_XXXX.csv, error_budget*,
+// (docs/cli.md "Outputs": covariance.csv, derived.csv, monte_carlo.csv, runs/run_XXXX.csv, error_budget*,
 // summary.json), and overlays of several runs. Figures are drawn by gnuplot (Debian
 // gnuplot-nox), which is optional: its absence is reported with GnuplotMissing so callers decide
 // (warn or fail).
@@ -75,8 +75,9 @@ std::optional<PlotResult> plot_run_if_enabled(const std::filesystem::path& out_d
 // Draws the figures of a study directory (pntfuse study) into STUDY_DIR/plots/ and writes
 // STUDY_DIR/study.html (the table of study.csv, search.csv and sensitivity.csv, the figures):
 // each metric against each numeric varied key (one line per combination of the other varied
-// keys, requirements as dashed lines, a log axis for log ranges) and a tornado chart of the
-// sensitivities. Throws like plot_run.
+// keys, requirements as dashed lines, a log axis for log ranges), a heatmap over each pair of
+// numeric keys of a grid, grouped bars over the sensor pairings when no numeric key varies, and
+// a tornado chart of the sensitivities. Throws like plot_run.
 PlotResult plot_study(const std::filesystem::path& study_dir, const PlotOptions& options,
                       const Logger& logger = null_logger());
 
