@@ -527,7 +527,136 @@ TEST(ReportFigures, MonteCarloLinesAndErrorBudgetShares) {
   EXPECT_NEAR(bands[2].y.back(), 100.0, 1e-6);
 }
 
+// derived.csv as a covariance run with output.derived writes it: t, then the 1-σ of each quantity.
+void write_derived_csv(const fs::path& dir) {
+  std::string csv = "t,horizontal_position,along_track_velocity,heading\n";
+  for (int t = 0; t <= 600; ++t)
+    csv += std::to_string(t) + "," + std::to_string(1.0 + 0.01 * t) + ",0.1,1e-3\n";
+  write_text(dir / "derived.csv", csv);
+}
+
+TEST(ReportFigures, DerivedQuantitiesAsThreeSigmaPerUnit) {
+  TempDir tmp;
+  FixtureOptions o;
+  write_run(tmp.path(), o);
+  write_derived_csv(tmp.path());
+  const auto figs = run_figures(load_run(tmp.path(), 0), PlotOptions{});
+  std::vector<std::string> names;
+  for (const auto& f : figs) names.push_back(f.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"ins_pos", "ins_vel", "ins_tilt", "ins_accel_bias", "ins_gyro_bias",
+                                             "map_bias_value", "derived_position_error", "derived_velocity_error",
+                                             "derived_heading"}));
+  const auto& horizontal = panel_named(figs, "derived.horizontal_position");
+  ASSERT_EQ(horizontal.lines.size(), 2u);
+  EXPECT_NEAR(max_of(horizontal.lines[0].y), 3.0 * 7.0, 1e-9);
+  EXPECT_NEAR(*std::min_element(horizontal.lines[1].y.begin(), horizontal.lines[1].y.end()), -3.0 * 7.0, 1e-9);
+  EXPECT_EQ(horizontal.ylabel, "horizontal_position [m]");
+  EXPECT_EQ(panel_named(figs, "derived.along_track_velocity").ylabel, "along_track_velocity [m/s]");
+  const auto& heading = panel_named(figs, "derived.heading");
+  EXPECT_NEAR(max_of(heading.lines[0].y), 3.0, 1e-9);  // 3 mrad
+  EXPECT_EQ(heading.ylabel, "heading [mrad]");
+  EXPECT_EQ(figs[6].shades.size(), 1u);  // the GPS outage, as in the states' figures
+}
+
+// A study directory by hand: study.json's vary entries and study.csv rows (case, keys, metric,
+// pass_m, pass, status, error).
+std::vector<Figure> figures_of_study(const fs::path& dir, const std::string& combine, const std::string& vary,
+                                     const std::string& key_columns, const std::vector<std::string>& rows) {
+  write_text(dir / "study.json", "{\"name\": \"s\", \"combine\": \"" + combine + "\", \"vary\": [" + vary +
+                                     "], \"metrics\": [{\"name\": \"m\"}], \"requirements\": [{\"metric\": \"m\", \"max\": 50}]}\n");
+  std::string csv = "case," + key_columns + ",m,pass_m,pass,status,error\n";
+  for (std::size_t i = 0; i < rows.size(); ++i) csv += std::to_string(i + 1) + "," + rows[i] + "\n";
+  write_text(dir / "study.csv", csv);
+  return study_figures(dir, parse_json_file(dir / "study.json"));
+}
+
+TEST(ReportFigures, StudyHeatmapCellsOnTheGridWithHolesAndFailures) {
+  TempDir tmp;
+  const auto figs = figures_of_study(
+      tmp.path(), "grid",
+      R"({"key": "a", "numeric": true, "log": true, "values": ["0.1", "1", "10"]},
+         {"key": "b", "numeric": true, "log": false, "values": ["1", "2"]},
+         {"key": "imu", "numeric": false, "log": false, "values": ["x"]})",
+      "a,b,imu",
+      {"0.1,1,x,10,pass,pass,ok,", "1,1,x,20,pass,pass,ok,", "10,1,x,60,fail,fail,ok,",
+       "0.1,2,x,11,pass,pass,ok,", "1,2,x,,,,failed,breakdown", "10,2,x,never,fail,fail,ok,"});
+  const auto heatmap = std::find_if(figs.begin(), figs.end(), [](const Figure& f) { return f.name == "study_m_over_a_and_b"; });
+  ASSERT_NE(heatmap, figs.end());
+  ASSERT_EQ(heatmap->panels.size(), 1u);  // one combination of the other key
+  const Panel& p = heatmap->panels.front();
+  EXPECT_EQ(p.title, "m: imu=x");
+  ASSERT_EQ(p.lines.size(), 2u);
+  // Scan order, x fastest; the failed case and `never` are holes.
+  EXPECT_EQ(p.lines[0].x, (std::vector<double>{0, 1, 2, 0, 1, 2}));
+  EXPECT_EQ(p.lines[0].y, (std::vector<double>{0, 0, 0, 1, 1, 1}));
+  const auto& z = p.lines[0].y_low;
+  ASSERT_EQ(z.size(), 6u);
+  EXPECT_EQ(z[0], 10.0);
+  EXPECT_EQ(z[3], 11.0);
+  EXPECT_TRUE(std::isnan(z[4]) && std::isnan(z[5]));
+  EXPECT_TRUE(p.nan_is_hole);
+  EXPECT_EQ(p.lines[1].x, (std::vector<double>{2}));  // the failing case with a value
+  EXPECT_EQ(p.xtics.back().second, "10");
+  EXPECT_EQ(figs.size(), 3u);  // with m vs a and m vs b; no bars without a sensors key
+
+  TempDir zipped;
+  const auto none = figures_of_study(
+      zipped.path(), "zip",
+      R"({"key": "a", "numeric": true, "log": false, "values": ["1", "2"]},
+         {"key": "b", "numeric": true, "log": false, "values": ["1", "2"]})",
+      "a,b", {"1,1,10,pass,pass,ok,", "2,2,20,pass,pass,ok,"});
+  EXPECT_TRUE(std::none_of(none.begin(), none.end(), [](const Figure& f) { return f.name.find("_over_") != std::string::npos; }));
+}
+
+TEST(ReportFigures, StudyBarsPerPairingOnALogAxisWhenFarApart) {
+  TempDir tmp;
+  // The zipped LiDAR σ is one value twice: not a varied key, so bars rather than a line.
+  const auto figs = figures_of_study(
+      tmp.path(), "zip",
+      R"({"sensors": "sensors", "numeric": false, "log": false, "values": ["gps_only", "both"]},
+         {"key": "lidar", "numeric": true, "log": false, "values": ["0.2", "0.2"]})",
+      "sensors,lidar", {"gps_only,0.2,1846,fail,fail,ok,", "both,0.2,13.9,pass,pass,ok,"});
+  ASSERT_EQ(figs.size(), 1u);
+  const Figure& bars = figs.front();
+  EXPECT_EQ(bars.name, "study_m_by_sensors");
+  EXPECT_TRUE(bars.log_y);
+  const Panel& p = bars.panels.front();
+  ASSERT_EQ(p.lines.size(), 2u);  // one combination of the other key, the requirement
+  EXPECT_EQ(p.lines[0].title, "lidar=0.2");
+  EXPECT_EQ(p.lines[0].y, (std::vector<double>{1846, 13.9}));
+  EXPECT_EQ(p.lines[0].x, (std::vector<double>{0, 1}));
+  EXPECT_EQ(p.lines[1].y, (std::vector<double>{50, 50}));
+  EXPECT_EQ(p.xtics[1].second, "both");
+  ASSERT_TRUE(p.yrange);
+  EXPECT_LT(p.yrange->first, 13.9);
+  EXPECT_GT(p.yrange->second, 1846.0);
+}
+
 // ---------------------------------------------------------------- files drawn by gnuplot
+
+TEST(ReportPlot, DerivedQuantityFiguresAreDrawnAndInTheReport) {
+  REQUIRE_GNUPLOT();
+  TempDir tmp;
+  FixtureOptions o;
+  write_run(tmp.path(), o);
+  write_derived_csv(tmp.path());
+  PlotOptions opt;
+  opt.width_px = 900;
+  opt.height_px = 700;
+  const PlotResult r = plot_run(tmp.path(), opt);
+  ASSERT_EQ(r.figures.size(), 9u);
+  const std::string html = read_text(r.html);
+  for (const char* name : {"derived_position_error", "derived_velocity_error", "derived_heading"}) {
+    const fs::path f = tmp.path() / "plots" / (std::string(name) + ".png");
+    ASSERT_TRUE(fs::exists(f)) << f;
+    const PngInfo png = png_info(f);
+    EXPECT_TRUE(png.signature_ok && png.iend) << f;
+    EXPECT_EQ(png.width, 900u) << f;
+    EXPECT_EQ(png.height, 700u) << f;
+    EXPECT_GT(png.idat_bytes, 10000u) << f;  // an empty 900x700 frame compresses to ~5 kB
+    EXPECT_NE(html.find("<figure id=\"" + std::string(name) + "\"><img alt=\""), std::string::npos) << name;
+  }
+}
 
 TEST(ReportPlot, PngFiguresHaveRequestedSizeAndContent) {
   REQUIRE_GNUPLOT();

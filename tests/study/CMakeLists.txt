@@ -5,3 +5,4 @@ target_link_libraries(study_unit_tests PRIVATE pntfuse_runtime_modes GTest::gtes
 gtest_discover_tests(study_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit)
 
 pntfuse_add_binary_test(study_e2e_tests study_test.cpp ../e2e_covariance/support.cpp)
+target_link_libraries(study_e2e_tests PRIVATE pntfuse_report_test_fixtures)
