@@ -1,10 +1,12 @@
+# The NaveGo Turin car drive (LGPL-3.0) is not in the repository: a test reads it from this
+# directory when one is given (its truth.csv), and skips, saying so, otherwise.
+set(PNTFUSE_NAVEGO_DATA_DIR "" CACHE PATH "Directory with NaveGo's Turin truth.csv (optional, LGPL-3.0)")
 set(PNTFUSE_TRUTH_TEST_DEFINITIONS
   PNTFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PNTFUSE_GENERATED_DATA_DIR="${PNTFUSE_GENERATED_DATA_DIR}"
-  # Public-domain MagNav.jl flight, committed (tests/data/magnavjl-test/README.md); the
-  # LGPL NaveGo drive is not, it is used from beside the checkout when present.
+  # Public-domain MagNav.jl flight, committed (tests/data/magnavjl-test/README.md).
   PNTFUSE_MAGNAVJL_DATA="${PROJECT_SOURCE_DIR}/tests/data/magnavjl-test"
-  PNTFUSE_NAVEGO_DATA="${PROJECT_SOURCE_DIR}/../shared/reference-data/navego-turin")
+  PNTFUSE_NAVEGO_DATA="${PNTFUSE_NAVEGO_DATA_DIR}")
 
 add_executable(truth_tests
   trajectory_test.cpp

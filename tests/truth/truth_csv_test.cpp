@@ -236,10 +236,11 @@ Plausibility scan(const Trajectory& traj) {
 // fit {half_window 5, degree 3} 3.21 m/s² (hard braking); the RMS vertical acceleration, mostly
 // v_D noise for a car on a road, drops from 0.079 to 0.019 m/s².
 TEST(TruthCsv, RealNaveGoCarDriveLoadsAndGivesPlausibleSpecificForce) {
+  if (kNaveGo.empty())
+    GTEST_SKIP() << "the NaveGo drive (LGPL-3.0) is not part of the repository; configure with "
+                 << "-DPNTFUSE_NAVEGO_DATA_DIR=<directory with its truth.csv> to run this test";
   const fs::path file = kNaveGo / "truth.csv";
-  if (!fs::exists(file))
-    GTEST_SKIP() << file << " absent: the NaveGo drive (LGPL-3.0) is not part of the repository; "
-                 << "it is read from ../shared/reference-data/navego-turin beside the checkout";
+  ASSERT_TRUE(fs::exists(file)) << file << " (PNTFUSE_NAVEGO_DATA_DIR) does not exist";
   const Trajectory raw = Trajectory::load_csv(file);
   EXPECT_EQ(raw.samples().size(), 1260u);
   EXPECT_DOUBLE_EQ(raw.start_time_s(), 138001.0);
