@@ -6,6 +6,8 @@
 // in the same process: the dense algebra such a run cannot avoid, in fixed-size Eigen arithmetic
 // (16 states; per epoch Φ P Φᵀ + Qd and a Joseph-form update per measurement, with fixed-size
 // H, R, K and the run's own schedule of measurement sizes and update counts).
+#include "../common/bench_machine.hpp"
+
 #include <pntfuse/runtime/modes.hpp>
 #include <pntfuse/runtime/plugin_loader.hpp>
 #include <pntfuse/runtime/scenario.hpp>
@@ -31,35 +33,14 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using bench::available_processors;
+using bench::cpu_model;
+using bench::load_average;
+using bench::median;
 
-std::string cpu_model() {
-  std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("model name", 0) == 0) {
-      const std::size_t colon = line.find(':');
-      return colon == std::string::npos ? line : line.substr(colon + 2);
-    }
-  return "unknown";
-}
 
-// What `nproc` prints: the processors this process may run on.
-long available_processors() {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  if (sched_getaffinity(0, sizeof(set), &set) == 0) return CPU_COUNT(&set);
-  return ::sysconf(_SC_NPROCESSORS_ONLN);
-}
 
-std::string load_average() {
-  std::ifstream in("/proc/loadavg");
-  std::string one, five, fifteen;
-  in >> one >> five >> fifteen;
-  return one + " " + five + " " + fifteen;
-}
+
 
 struct SensorSchedule {
   std::string label, plugin;

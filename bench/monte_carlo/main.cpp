@@ -5,6 +5,8 @@
 // (ImuSimulator alone, CPU), mechanization (StrapdownIns alone, CPU) and the filter (the rest of
 // a run's CPU time).
 // Prints the machine load (the machine may be shared): compare CPU and wall times.
+#include "../common/bench_machine.hpp"
+
 #include <pntfuse/runtime/imu_simulation.hpp>
 #include <pntfuse/runtime/monte_carlo_mode.hpp>
 #include <pntfuse/runtime/plugin_loader.hpp>
@@ -26,10 +28,9 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using bench::load_average;
+using bench::median;
+
 
 double cpu_s(clockid_t clock = CLOCK_PROCESS_CPUTIME_ID) {
   timespec ts{};
@@ -38,12 +39,6 @@ double cpu_s(clockid_t clock = CLOCK_PROCESS_CPUTIME_ID) {
 }
 double thread_cpu_s() { return cpu_s(CLOCK_THREAD_CPUTIME_ID); }
 
-std::string load_average() {
-  std::ifstream in("/proc/loadavg");
-  std::string a, b, c;
-  in >> a >> b >> c;
-  return a + " " + b + " " + c;
-}
 
 struct Timed {
   double wall_s = 0, cpu_s = 0;

@@ -5,6 +5,8 @@
 // output directory with the default PlotOptions (what `pntfuse run` draws). Prints the median
 // wall and CPU times (CPU of the plots includes the gnuplot processes), plots / analysis, and
 // the machine (cores, load average), which matters: the wall times are for a shared machine.
+#include "../common/bench_machine.hpp"
+
 #include <pntfuse/runtime/modes.hpp>
 #include <pntfuse/runtime/plugin_loader.hpp>
 #include <pntfuse/runtime/report.hpp>
@@ -28,11 +30,10 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using bench::cpu_model;
+using bench::load_average;
+using bench::median;
+
 
 double seconds(const timeval& tv) {
   return static_cast<double>(tv.tv_sec) + 1e-6 * static_cast<double>(tv.tv_usec);
@@ -59,20 +60,7 @@ Timed timed(F&& f) {
   return {std::chrono::duration<double>(Clock::now() - t0).count(), cpu_seconds() - c0};
 }
 
-std::string cpu_model() {
-  std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  return "unknown";
-}
 
-std::string load_average() {
-  double load[3] = {0, 0, 0};
-  if (::getloadavg(load, 3) != 3) return "unknown";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.2f %.2f %.2f", load[0], load[1], load[2]);
-  return buf;
-}
 
 }  // namespace
 
