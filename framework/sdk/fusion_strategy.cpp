@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -207,26 +208,49 @@ void FusionStrategy::compute_update(const MeasurementModel& joint, UpdateResult&
   if (out.innovation.size() != innovations) require_shape(out.innovation, innovations, 1, "an innovation");
 }
 
-// M ← (M + Mᵀ)/2 (square, column-major), returning max |M_rc − M_cr|. With SSE2 the
-// off-diagonal 2x2 blocks go in pairs of packets, the upper one transposed in registers:
-// the same 0.5·(a + b) per entry as the scalar loop (addition commutes), three times fewer
-// instructions on the 16 states of a typical run, and this runs after every propagation and
-// update.
+// One pass over a square column-major M: its largest |entry|, whether all are finite, and its
+// largest asymmetry max |M_rc − M_cr|; with Symmetrize, M ← (M + Mᵀ)/2 in place. With SSE2 the
+// off-diagonal 2x2 blocks go in pairs of packets, the upper one transposed in registers: the
+// same 0.5·(a + b) per entry as the scalar loop (addition commutes), several times fewer
+// instructions than separate passes on the 16 states of a typical run; this runs after every
+// propagation and update, and on every Qd and R a plugin hands over.
 namespace {
-double symmetrize_and_measure(Eigen::MatrixXd& M) {
-  const Eigen::Index n = M.rows();
-  double* m = M.data();
+struct SymmetryMeasure {
+  double max_abs = 0.0;
   double max_asymmetry = 0.0;
+  bool finite = true;
+};
+
+template <bool Symmetrize>
+SymmetryMeasure measure_symmetry(const Eigen::MatrixXd& M_in) {
+  const Eigen::Index n = M_in.rows();
+  double* m = const_cast<double*>(M_in.data());  // written only with Symmetrize (non-const caller)
+  SymmetryMeasure out;
+  const auto entry = [&](double a) {
+    out.finite = out.finite && std::isfinite(a);
+    out.max_abs = std::max(out.max_abs, std::abs(a));
+  };
   const auto pair = [&](Eigen::Index r, Eigen::Index c) {  // r > c
     const double a = m[r + c * n], b = m[c + r * n];
-    max_asymmetry = std::max(max_asymmetry, std::abs(a - b));
-    m[r + c * n] = m[c + r * n] = 0.5 * (a + b);
+    entry(a);
+    entry(b);
+    out.max_asymmetry = std::max(out.max_asymmetry, std::abs(a - b));
+    if constexpr (Symmetrize) m[r + c * n] = m[c + r * n] = 0.5 * (a + b);
   };
+  Eigen::Index even = 0;
 #if defined(__SSE2__)
-  const Eigen::Index even = n - n % 2;
+  even = n - n % 2;
   const __m128d half = _mm_set1_pd(0.5), sign = _mm_set1_pd(-0.0);
-  __m128d max2 = _mm_setzero_pd();
+  const __m128d largest = _mm_set1_pd(std::numeric_limits<double>::max());
+  __m128d asym2 = _mm_setzero_pd(), abs2 = _mm_setzero_pd(), bad2 = _mm_setzero_pd();
+  const auto absorb = [&](__m128d v) {
+    const __m128d a = _mm_andnot_pd(sign, v);
+    bad2 = _mm_or_pd(bad2, _mm_cmpnle_pd(a, largest));  // NaN (unordered) or ±Inf
+    abs2 = _mm_max_pd(abs2, a);
+  };
   for (Eigen::Index c = 0; c < even; c += 2) {
+    entry(m[c + c * n]);
+    entry(m[c + 1 + (c + 1) * n]);
     pair(c + 1, c);  // inside the diagonal block
     for (Eigen::Index r = c + 2; r < even; r += 2) {
       // Lower block rows r, r+1 of columns c, c+1; upper block rows c, c+1 of columns r, r+1.
@@ -237,31 +261,42 @@ double symmetrize_and_measure(Eigen::MatrixXd& M) {
       const __m128d l0 = _mm_loadu_pd(lo0), l1 = _mm_loadu_pd(lo1);
       const __m128d u0 = _mm_loadu_pd(up0), u1 = _mm_loadu_pd(up1);
       const __m128d t0 = _mm_unpacklo_pd(u0, u1), t1 = _mm_unpackhi_pd(u0, u1);  // upperᵀ columns
-      max2 = _mm_max_pd(max2, _mm_andnot_pd(sign, _mm_sub_pd(l0, t0)));
-      max2 = _mm_max_pd(max2, _mm_andnot_pd(sign, _mm_sub_pd(l1, t1)));
-      const __m128d s0 = _mm_mul_pd(half, _mm_add_pd(l0, t0)), s1 = _mm_mul_pd(half, _mm_add_pd(l1, t1));
-      _mm_storeu_pd(lo0, s0);
-      _mm_storeu_pd(lo1, s1);
-      _mm_storeu_pd(up0, _mm_unpacklo_pd(s0, s1));
-      _mm_storeu_pd(up1, _mm_unpackhi_pd(s0, s1));
+      absorb(l0);
+      absorb(l1);
+      absorb(t0);
+      absorb(t1);
+      asym2 = _mm_max_pd(asym2, _mm_andnot_pd(sign, _mm_sub_pd(l0, t0)));
+      asym2 = _mm_max_pd(asym2, _mm_andnot_pd(sign, _mm_sub_pd(l1, t1)));
+      if constexpr (Symmetrize) {
+        const __m128d s0 = _mm_mul_pd(half, _mm_add_pd(l0, t0)), s1 = _mm_mul_pd(half, _mm_add_pd(l1, t1));
+        _mm_storeu_pd(lo0, s0);
+        _mm_storeu_pd(lo1, s1);
+        _mm_storeu_pd(up0, _mm_unpacklo_pd(s0, s1));
+        _mm_storeu_pd(up1, _mm_unpackhi_pd(s0, s1));
+      }
     }
   }
   alignas(16) double lanes[2];
-  _mm_store_pd(lanes, max2);
-  max_asymmetry = std::max({max_asymmetry, lanes[0], lanes[1]});
+  _mm_store_pd(lanes, asym2);
+  out.max_asymmetry = std::max({out.max_asymmetry, lanes[0], lanes[1]});
+  _mm_store_pd(lanes, abs2);
+  out.max_abs = std::max({out.max_abs, lanes[0], lanes[1]});
+  out.finite = out.finite && _mm_movemask_pd(bad2) == 0;
   for (Eigen::Index c = 0; c < even; ++c)
     for (Eigen::Index r = even; r < n; ++r) pair(r, c);
-#else
-  for (Eigen::Index c = 0; c < n; ++c)
-    for (Eigen::Index r = c + 1; r < n; ++r) pair(r, c);
 #endif
-  return max_asymmetry;
+  for (Eigen::Index c = even; c < n; ++c) {
+    entry(m[c + c * n]);
+    for (Eigen::Index r = c + 1; r < n; ++r) pair(r, c);
+  }
+  // A NaN makes max_abs and max_asymmetry meaningless (max drops it): callers check `finite`.
+  return out;
 }
 }  // namespace
 
-// P_out finite (a vectorized sum: x·0 is 0 for finite x, NaN otherwise) and its largest entry
-// (Eigen's reductions use SIMD whatever the FP flags), then symmetric up to the rounding of the strategy's products (which scales with
-// the covariance they started from, P_max_abs_) and symmetrized in place.
+// P_out finite and its largest entry, then symmetric up to the rounding of the strategy's
+// products (which scales with the covariance they started from, P_max_abs_), symmetrized in
+// place: one pass (measure_symmetry).
 void FusionStrategy::commit(bool with_estimate, const char* what) {
   const Eigen::Index n = x_.size();
   if (with_estimate) {
@@ -269,14 +304,13 @@ void FusionStrategy::commit(bool with_estimate, const char* what) {
     require_finite(x_out_, what, " estimate", "estimate");
   }
   if (P_out_.rows() != n || P_out_.cols() != n) require_shape(P_out_, n, n, std::string("a ") + what + " covariance");
-  if ((P_out_.array() * 0.0).sum() != 0.0) require_finite(P_out_, what, " covariance", "covariance");
-  const double max_abs_entry = max_abs(P_out_);
-  const double max_asymmetry = symmetrize_and_measure(P_out_);
-  if (max_asymmetry > 1e-9 * std::max(P_max_abs_, max_abs_entry))
+  const SymmetryMeasure measure = measure_symmetry<true>(P_out_);
+  if (!measure.finite) require_finite(P_out_, what, " covariance", "covariance");
+  if (measure.max_asymmetry > 1e-9 * std::max(P_max_abs_, measure.max_abs))
     throw std::logic_error(std::string("the strategy returned a ") + what + " covariance that is not symmetric");
   if (with_estimate) x_.swap(x_out_);
   P_.swap(P_out_);
-  P_max_abs_ = max_abs_entry;
+  P_max_abs_ = measure.max_abs;
 }
 
 std::unique_ptr<FusionStrategy> FusionStrategy::clone() const {
@@ -286,11 +320,110 @@ std::unique_ptr<FusionStrategy> FusionStrategy::clone() const {
   return copy;
 }
 
+namespace {
+
+// out(:, j) += α Σ_k A(:, k) B(j, k) over the non-zero B(j, k). The non-zeros of a row of B
+// are gathered first (in segments of kGather); then each chunk of 16 rows of out(:, j) is
+// summed in registers over all of them and stored once.
+#if defined(__SSE2__)
+// o(0:16) += Σ_t value[t] column[t](0:16), written out: left to itself GCC vectorizes across the
+// non-zeros (gathers) instead of down the rows.
+inline void accumulate_16_rows(double* o, const double* const* column, const double* value, int count,
+                               Eigen::Index row) {
+  __m128d r0 = _mm_loadu_pd(o), r1 = _mm_loadu_pd(o + 2), r2 = _mm_loadu_pd(o + 4), r3 = _mm_loadu_pd(o + 6);
+  __m128d r4 = _mm_loadu_pd(o + 8), r5 = _mm_loadu_pd(o + 10), r6 = _mm_loadu_pd(o + 12), r7 = _mm_loadu_pd(o + 14);
+  for (int t = 0; t < count; ++t) {
+    const __m128d v = _mm_set1_pd(value[t]);
+    const double* c = column[t] + row;
+    r0 = _mm_add_pd(r0, _mm_mul_pd(v, _mm_loadu_pd(c)));
+    r1 = _mm_add_pd(r1, _mm_mul_pd(v, _mm_loadu_pd(c + 2)));
+    r2 = _mm_add_pd(r2, _mm_mul_pd(v, _mm_loadu_pd(c + 4)));
+    r3 = _mm_add_pd(r3, _mm_mul_pd(v, _mm_loadu_pd(c + 6)));
+    r4 = _mm_add_pd(r4, _mm_mul_pd(v, _mm_loadu_pd(c + 8)));
+    r5 = _mm_add_pd(r5, _mm_mul_pd(v, _mm_loadu_pd(c + 10)));
+    r6 = _mm_add_pd(r6, _mm_mul_pd(v, _mm_loadu_pd(c + 12)));
+    r7 = _mm_add_pd(r7, _mm_mul_pd(v, _mm_loadu_pd(c + 14)));
+  }
+  _mm_storeu_pd(o, r0);
+  _mm_storeu_pd(o + 2, r1);
+  _mm_storeu_pd(o + 4, r2);
+  _mm_storeu_pd(o + 6, r3);
+  _mm_storeu_pd(o + 8, r4);
+  _mm_storeu_pd(o + 10, r5);
+  _mm_storeu_pd(o + 12, r6);
+  _mm_storeu_pd(o + 14, r7);
+}
+#endif
+
+void accumulate_product_transposed(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double alpha,
+                                   Eigen::MatrixXd& out) {
+  constexpr Eigen::Index kGather = 64;
+  const Eigen::Index n = A.rows(), depth = A.cols(), m = B.rows();
+  const double* a = A.data();
+  const double* b = B.data();
+  const double* column[kGather];
+  double value[kGather];
+  for (Eigen::Index j = 0; j < m; ++j) {
+    double* o = out.data() + j * n;
+    for (Eigen::Index k0 = 0; k0 < depth; k0 += kGather) {
+      int count = 0;
+      for (Eigen::Index k = k0; k < std::min(depth, k0 + kGather); ++k) {
+        // Branch-free compaction (zero patterns vary row to row: a branch mispredicts often).
+        const double v = b[j + k * m];
+        column[count] = a + k * n;
+        value[count] = alpha * v;
+        count += v != 0.0;  // NaN is kept
+      }
+      Eigen::Index i = 0;
+#if defined(__SSE2__)
+      for (; i + 16 <= n; i += 16) accumulate_16_rows(o + i, column, value, count, i);
+#endif
+      for (; i < n; ++i) {
+        double acc = o[i];
+        for (int t = 0; t < count; ++t) acc += value[t] * column[t][i];
+        o[i] = acc;
+      }
+    }
+  }
+}
+
+void require_product_shapes(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& out) {
+  if (A.cols() != B.cols() || out.rows() != A.rows() || out.cols() != B.rows())
+    throw std::invalid_argument("product_transposed: A is " + shape(A) + ", B " + shape(B) + " and out " +
+                                shape(out) + "; expected N x K, M x K and N x M");
+}
+
+// From this size on Eigen's cache-blocked product beats the column sweeps of the kernel above.
+constexpr Eigen::Index kBlockedProductFrom = 64;
+
+}  // namespace
+
+void product_transposed(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, Eigen::MatrixXd& out) {
+  out.setZero(A.rows(), B.rows());
+  require_product_shapes(A, B, out);
+  accumulate_product_transposed(A, B, 1.0, out);
+}
+
+void add_product_transposed(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double alpha,
+                            Eigen::MatrixXd& out) {
+  require_product_shapes(A, B, out);
+  accumulate_product_transposed(A, B, alpha, out);
+}
+
+// (Φ P)ᵀ = Pᵀ Φᵀ and Φ P Φᵀ = (Φ P) Φᵀ: both products go over the rows of Φ, skipping its zeros.
 void propagate_covariance(const Eigen::MatrixXd& Phi, const Eigen::MatrixXd& Qd,
                           const Eigen::MatrixXd& P, Eigen::MatrixXd& work, Eigen::MatrixXd& P_out) {
-  work.noalias() = Phi * P;
+  if (P.rows() >= kBlockedProductFrom) {
+    work.noalias() = Phi * P;
+    P_out = Qd;
+    P_out.noalias() += work * Phi.transpose();
+    return;
+  }
+  P_out = P.transpose();
+  product_transposed(P_out, Phi, work);
+  work.transposeInPlace();
   P_out = Qd;
-  P_out.noalias() += work * Phi.transpose();
+  add_product_transposed(work, Phi, 1.0, P_out);
 }
 
 void symmetrize(Eigen::MatrixXd& M) {
@@ -305,12 +438,9 @@ void symmetrize(Eigen::MatrixXd& M) {
 
 bool is_symmetric(const Eigen::MatrixXd& M, double rel_tol, double scale) {
   if (M.rows() != M.cols()) return false;
-  const double tol = rel_tol * std::max(scale, max_abs(M));
-  const Eigen::Index n = M.rows();
-  for (Eigen::Index c = 0; c < n; ++c)
-    for (Eigen::Index r = c + 1; r < n; ++r)
-      if (std::abs(M(r, c) - M(c, r)) > tol) return false;
-  return true;
+  const SymmetryMeasure measure = measure_symmetry<false>(M);
+  if (!measure.finite) return false;
+  return measure.max_asymmetry <= rel_tol * std::max(scale, measure.max_abs);
 }
 
 void factor_innovation(const Eigen::MatrixXd& S, Eigen::LLT<Eigen::MatrixXd>& llt) {
@@ -325,12 +455,35 @@ void factor_innovation(const Eigen::MatrixXd& S, Eigen::LLT<Eigen::MatrixXd>& ll
   }
 }
 
-// S symmetric: Kᵀ = S⁻¹ P_xzᵀ.
+// S symmetric: Kᵀ = S⁻¹ P_xzᵀ = L⁻ᵀ L⁻¹ P_xzᵀ. For the few rows of a typical measurement, one
+// forward and one back substitution per state (row of K), straight from P_xz into K; larger S
+// through Eigen's blocked triangular solves.
 void solve_gain(const Eigen::LLT<Eigen::MatrixXd>& llt, const Eigen::MatrixXd& P_xz, Eigen::MatrixXd& Kt,
                 Eigen::MatrixXd& K) {
-  Kt = P_xz.transpose();
-  llt.solveInPlace(Kt);
-  K = Kt.transpose();
+  const Eigen::Index n = P_xz.rows(), m = P_xz.cols();
+  constexpr Eigen::Index kSubstitutionMax = 8;
+  if (m > kSubstitutionMax) {
+    Kt = P_xz.transpose();
+    llt.solveInPlace(Kt);
+    K = Kt.transpose();
+    return;
+  }
+  const Eigen::MatrixXd& L = llt.matrixLLT();  // lower triangle
+  K.resize(n, m);
+  double y[kSubstitutionMax];
+  for (Eigen::Index c = 0; c < n; ++c) {
+    for (Eigen::Index i = 0; i < m; ++i) {
+      double v = P_xz(c, i);
+      for (Eigen::Index k = 0; k < i; ++k) v -= L(i, k) * y[k];
+      y[i] = v / L(i, i);
+    }
+    for (Eigen::Index i = m - 1; i >= 0; --i) {
+      double v = y[i];
+      for (Eigen::Index k = i + 1; k < m; ++k) v -= L(k, i) * y[k];
+      y[i] = v / L(i, i);
+    }
+    for (Eigen::Index i = 0; i < m; ++i) K(c, i) = y[i];
+  }
 }
 
 void apply_gain(const MeasurementModel& joint, const Eigen::VectorXd& predicted, UpdateResult& out,

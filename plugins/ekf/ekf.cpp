@@ -22,20 +22,21 @@ void Ekf::do_update(const MeasurementModel& joint, const Eigen::VectorXd& x, con
   const auto m = static_cast<std::size_t>(H.rows());
   if (scratch_.size() <= m) scratch_.resize(m + 1);
   Scratch& w = scratch_[m];
-  w.PHt.noalias() = P * H.transpose();  // n x m
+  product_transposed(P, H, w.PHt);  // P Hᵀ, n x m, over the non-zeros of H
+  w.Kt = w.PHt.transpose();          // H P (P symmetric), m x n
   out.S = joint.R;
-  out.S.noalias() += H * w.PHt;
+  add_product_transposed(w.Kt, H, 1.0, out.S);  // + H P Hᵀ
   symmetrize(out.S);
   factor_innovation(out.S, w.llt);
   solve_gain(w.llt, w.PHt, w.Kt, out.K);
 
   // Joseph form evaluated through the rank-m structure of K H (4 m n² instead of 2 n³ flops):
-  // W = (I − K H) P = P − K (P Hᵀ)ᵀ;  W (I − K H)ᵀ + K R Kᵀ = W − (W Hᵀ − K R) Kᵀ.
+  // W = (I − K H) P = P − K (P Hᵀ)ᵀ;  W (I − K H)ᵀ + K R Kᵀ = W − (W Hᵀ − K R) Kᵀ (R symmetric).
   P_out = P;
-  P_out.noalias() -= out.K * w.PHt.transpose();
-  w.WHt.noalias() = P_out * H.transpose();
-  w.WHt.noalias() -= out.K * joint.R;
-  P_out.noalias() -= w.WHt * out.K.transpose();
+  add_product_transposed(out.K, w.PHt, -1.0, P_out);
+  product_transposed(P_out, H, w.WHt);
+  add_product_transposed(out.K, joint.R, -1.0, w.WHt);
+  add_product_transposed(w.WHt, out.K, -1.0, P_out);
   apply_gain(joint, joint.h, out, x, x_out);
 }
 

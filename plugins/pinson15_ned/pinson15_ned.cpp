@@ -115,7 +115,7 @@ bool partition(const Matrix15d& F, Partition& p) {
          F.bottomLeftCorner<kBias, kNav>().isZero(0.0) && (p.d.array() != 0.0).all();
 }
 
-// dst(0:kPanel) += Σ_t a_it W(j_t, col:col+kPanel) for the pattern row I: the pattern is a
+// dst(0:kPanel) = Σ_t a_it W(j_t, col:col+kPanel) for the pattern row I: the pattern is a
 // compile-time constant, so the loops unroll into straight 16-wide axpys on registers.
 template <int I, int Cols, int Width>
 inline void pattern_row(const double* a, const double (&W)[kNav][Width], int col, double* dst) {
@@ -125,11 +125,12 @@ inline void pattern_row(const double* a, const double (&W)[kNav][Width], int col
     const double* w = &W[kPatternCol[I][t]][col];
     for (int c = 0; c < Cols; ++c) acc[c] += v * w[c];
   }
-  for (int c = 0; c < Cols; ++c) dst[c] += acc[c];
+  for (int c = 0; c < Cols; ++c) dst[c] = acc[c];
 }
 
-// dst(i, dst_col:dst_col+Cols) += (A · W(:, col:col+Cols))(i, :) for all rows. Kept out of line:
-// inlined into its callers, GCC no longer keeps the accumulators in registers.
+// dst(i, dst_col:dst_col+Cols) = (A · W(:, col:col+Cols))(i, :) for all rows (assigned, so the
+// callers need not clear dst first). Kept out of line: inlined into its callers, GCC no longer
+// keeps the accumulators in registers.
 template <int Cols, int Width, int DstWidth, std::size_t... I>
 [[gnu::noinline]] void pattern_multiply(const double* a, const double (&W)[kNav][Width], int col,
                              double (&dst)[kNav][DstWidth], int dst_col, std::index_sequence<I...>) {
@@ -238,14 +239,12 @@ class SeriesDiscretizer {
   void phi_term(const double (&W)[kNav][kWidth], double (&N)[kNav][kWidth], double h) {
     double a[kPatternNnz];
     for (int e = 0; e < kPatternNnz; ++e) a[e] = F_.a[e] * h;
-    for (int i = 0; i < kNav; ++i)
-      for (int c = 0; c < kPanel; ++c) N[i][c] = 0.0;
+    pattern_multiply<kPanel>(a, W, 0, N, 0, std::make_index_sequence<kNav>{});
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) {
-        N[kVel + r][kNav + c] = h * F_.B_accel(r, c) * e_(c);
-        N[kTilt + r][kNav + 3 + c] = h * F_.B_gyro(r, c) * e_(3 + c);
+        N[kVel + r][kNav + c] += h * F_.B_accel(r, c) * e_(c);
+        N[kTilt + r][kNav + 3 + c] += h * F_.B_gyro(r, c) * e_(3 + c);
       }
-    pattern_multiply<kPanel>(a, W, 0, N, 0, std::make_index_sequence<kNav>{});
     for (int i = 0; i < kNav; ++i)
       for (int c = 0; c < kPanel; ++c) sum_[i][c] += N[i][c];
     e_ = e_.cwiseProduct(F_.d) * h;
@@ -257,30 +256,35 @@ class SeriesDiscretizer {
     const int c0 = panel(s), c12 = c0 + kNav;
     double a[kPatternNnz];
     for (int e = 0; e < kPatternNnz; ++e) a[e] = F_.a[e] * h;
-    double out[kNav][kPanel] = {};
+    double out[kNav][kPanel];
     if (!has_bias_noise_[s]) {
       pattern_multiply<kNavPanel>(a, W, c0, out, 0, std::make_index_sequence<kNav>{});
+      for (int i = 0; i < kNav; ++i)
+        for (int c = kNavPanel; c < kPanel; ++c) out[i][c] = 0.0;
     } else {
+      // A [M11 M12] first, then the B and D terms added to it (each entry the same two-term sum
+      // as when they came first: addition commutes).
+      pattern_multiply<kPanel>(a, W, c0, out, 0, std::make_index_sequence<kNav>{});
       const bool accel = bias_axes_[s][0], gyro = bias_axes_[s][1];
       for (int i = 0; i < kNav; ++i) {
         const double* m12 = &W[i][c12];
         for (int r = 0; r < 3; ++r) {
           if (accel)
-            out[i][kVel + r] = h * (F_.B_accel(r, 0) * m12[0] + F_.B_accel(r, 1) * m12[1] +
-                                    F_.B_accel(r, 2) * m12[2]);
+            out[i][kVel + r] += h * (F_.B_accel(r, 0) * m12[0] + F_.B_accel(r, 1) * m12[1] +
+                                     F_.B_accel(r, 2) * m12[2]);
           if (gyro)
-            out[i][kTilt + r] = h * (F_.B_gyro(r, 0) * m12[3] + F_.B_gyro(r, 1) * m12[4] +
-                                     F_.B_gyro(r, 2) * m12[5]);
+            out[i][kTilt + r] += h * (F_.B_gyro(r, 0) * m12[3] + F_.B_gyro(r, 1) * m12[4] +
+                                      F_.B_gyro(r, 2) * m12[5]);
         }
-        for (int c = 0; c < kBias; ++c) out[i][kNav + c] = h * F_.d(c) * m12[c];
-      }
-      for (int r = 0; r < 3; ++r)
+        double bias_terms[kBias];
+        for (int c = 0; c < kBias; ++c) bias_terms[c] = h * F_.d(c) * m12[c];
         for (int c = 0; c < 3; ++c) {
-          out[kVel + r][kNav + c] += h * F_.B_accel(r, c) * m22_[s](c);
-          out[kTilt + r][kNav + 3 + c] += h * F_.B_gyro(r, c) * m22_[s](3 + c);
+          if (i >= kVel && i < kVel + 3) bias_terms[c] += h * F_.B_accel(i - kVel, c) * m22_[s](c);
+          if (i >= kTilt && i < kTilt + 3) bias_terms[3 + c] += h * F_.B_gyro(i - kTilt, c) * m22_[s](3 + c);
         }
+        for (int c = 0; c < kBias; ++c) out[i][kNav + c] += bias_terms[c];
+      }
       m22_[s] = 2.0 * h * F_.d.cwiseProduct(m22_[s]);
-      pattern_multiply<kPanel>(a, W, c0, out, 0, std::make_index_sequence<kNav>{});
     }
     for (int i = 0; i < kNav; ++i) {
       for (int j = 0; j < kNav; ++j) N[i][c0 + j] = out[i][j] + out[j][i];
@@ -572,15 +576,41 @@ Matrix15d Pinson15Ned::error_dynamics(const NavSolution& ref) const {
 
 namespace {
 
-// The four continuous noise sources of noise_terms(), as navigation / bias blocks.
-std::array<NoiseBlock, kNoiseSources> noise_blocks(const ImuErrorModel& imu, const Eigen::Matrix3d& C) {
-  std::array<NoiseBlock, kNoiseSources> q;
-  // White accelerometer / gyro noise enters through C_b^n; FOGM drive 2σ²/τ per axis.
-  q[0].nav.block<3, 3>(kVel, kVel) = C * diag_squared(imu.accel_random_walk_sigma) * C.transpose();
-  q[1].nav.block<3, 3>(kTilt, kTilt) = C * diag_squared(imu.gyro_random_walk_sigma) * C.transpose();
-  q[2].bias.head<3>() = 2.0 * imu.accel_bias_sigma.array().square() / imu.accel_bias_tau_s.array();
-  q[3].bias.tail<3>() = 2.0 * imu.gyro_bias_sigma.array().square() / imu.gyro_bias_tau_s.array();
+// Spectral densities of the four continuous noise sources: white accelerometer / gyro noise
+// through C_b^n into velocity and tilt, FOGM drive 2σ²/τ per bias axis.
+struct NoiseDensities {
+  Eigen::Matrix3d velocity, tilt;
+  Vector6d bias_drive;
+};
+
+NoiseDensities noise_densities(const ImuErrorModel& imu, const Eigen::Matrix3d& C) {
+  NoiseDensities q;
+  q.velocity = C * diag_squared(imu.accel_random_walk_sigma) * C.transpose();
+  q.tilt = C * diag_squared(imu.gyro_random_walk_sigma) * C.transpose();
+  q.bias_drive.head<3>() = 2.0 * imu.accel_bias_sigma.array().square() / imu.accel_bias_tau_s.array();
+  q.bias_drive.tail<3>() = 2.0 * imu.gyro_bias_sigma.array().square() / imu.gyro_bias_tau_s.array();
   return q;
+}
+
+// The four sources of noise_terms(), as navigation / bias blocks.
+std::array<NoiseBlock, kNoiseSources> noise_blocks(const ImuErrorModel& imu, const Eigen::Matrix3d& C) {
+  const NoiseDensities d = noise_densities(imu, C);
+  std::array<NoiseBlock, kNoiseSources> q;
+  q[0].nav.block<3, 3>(kVel, kVel) = d.velocity;
+  q[1].nav.block<3, 3>(kTilt, kTilt) = d.tilt;
+  q[2].bias.head<3>() = d.bias_drive.head<3>();
+  q[3].bias.tail<3>() = d.bias_drive.tail<3>();
+  return q;
+}
+
+// Their sum (the sources occupy disjoint blocks).
+NoiseBlock total_noise_block(const ImuErrorModel& imu, const Eigen::Matrix3d& C) {
+  const NoiseDensities d = noise_densities(imu, C);
+  NoiseBlock total;
+  total.nav.block<3, 3>(kVel, kVel) = d.velocity;
+  total.nav.block<3, 3>(kTilt, kTilt) = d.tilt;
+  total.bias = d.bias_drive;
+  return total;
 }
 
 // The same sources as factors (split_qd): Qc_s = E L Lᵀ Eᵀ.
@@ -624,7 +654,6 @@ void Pinson15Ned::generate_dynamics(const NavSolution& reference, double t_from_
   const Matrix15d F = error_dynamics(reference);
   Partition sparse;
   if (dt_s <= kMaxSeriesStep_s && partition(F, sparse)) {
-    const std::array<NoiseBlock, kNoiseSources> q = noise_blocks(imu_, reference.C_b_n);
     if (split_noise) {
       PhiTerms terms;
       SeriesDiscretizer<0> series(sparse, {}, dt_s, &terms);
@@ -652,12 +681,7 @@ void Pinson15Ned::generate_dynamics(const NavSolution& reference, double t_from_
         return;
       }
     } else {
-      std::array<NoiseBlock, 1> total;
-      for (const NoiseBlock& b : q) {
-        total[0].nav += b.nav;
-        total[0].bias += b.bias;
-      }
-      SeriesDiscretizer<1> series(sparse, total, dt_s);
+      SeriesDiscretizer<1> series(sparse, {total_noise_block(imu_, reference.C_b_n)}, dt_s);
       if (series.run()) {
         series.phi(out.Phi);
         series.qd(0, out.Qd);

@@ -9,10 +9,22 @@
 
 namespace pntfuse {
 
-// P_out = Φ P Φᵀ + Qd (all N x N); `work` is scratch.
+// P_out = Φ P Φᵀ + Qd (all N x N); `work` is scratch. The zero entries of Φ are skipped (the
+// Φ of an INS error model with bias and map states is about half zeros), so the cost is
+// 2 N · nnz(Φ) multiply-adds; from N = 64 on, Eigen's blocked product.
 PNTFUSE_SDK_API void propagate_covariance(const Eigen::MatrixXd& Phi, const Eigen::MatrixXd& Qd,
                                           const Eigen::MatrixXd& P, Eigen::MatrixXd& work,
                                           Eigen::MatrixXd& P_out);
+
+// out = A Bᵀ (A: N x K, B: M x K; out is resized to N x M), column by column with the non-zero
+// entries of each row of B: N · nnz(B) multiply-adds, so a sparse H or Φ costs only its
+// non-zeros. For the small, thin products of a Kalman update, where a blocked product spends
+// more on packing than on arithmetic. `out` must not alias A or B.
+PNTFUSE_SDK_API void product_transposed(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, Eigen::MatrixXd& out);
+
+// out += α A Bᵀ (shapes as above, out already N x M; must not alias A or B).
+PNTFUSE_SDK_API void add_product_transposed(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double alpha,
+                                            Eigen::MatrixXd& out);
 
 // M ← (M + Mᵀ)/2 in place.
 PNTFUSE_SDK_API void symmetrize(Eigen::MatrixXd& M);

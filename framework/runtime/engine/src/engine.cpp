@@ -23,8 +23,9 @@ void require_covariance(const std::string& who, const char* what, const Eigen::M
   };
   if (M.rows() != n || M.cols() != n)
     fail(" is " + shape(M) + ", expected " + std::to_string(n) + " x " + std::to_string(n));
+  if (is_symmetric(M)) return;  // finite and symmetric, in one pass
   if (!M.allFinite()) fail(" has non-finite entries");
-  if (!is_symmetric(M)) fail(" is not symmetric");
+  fail(" is not symmetric");
 }
 
 // source == "<label>.<name>", without building the string (checked every epoch).

@@ -1,5 +1,7 @@
 #include <pntfuse/runtime/error_budget.hpp>
 
+#include <pntfuse/kalman.hpp>
+
 #include <algorithm>
 #include <stdexcept>
 
@@ -23,18 +25,13 @@ bool support(const Eigen::MatrixXd& P, Eigen::Index limit, std::vector<Eigen::In
   return true;
 }
 
-// P (+)= W Vᵀ for thin W, V (N x r) as rank-1 column updates, vectorized over the N rows (a
-// coefficient-based product of these shapes is not, and a blocked one costs more than it does).
+// P (+)= W Vᵀ for thin W, V (N x r): column sweeps (kalman.hpp) instead of a blocked product,
+// which costs more than the arithmetic at these shapes.
 void outer(Eigen::MatrixXd& P, const Eigen::MatrixXd& W, const Eigen::MatrixXd& V, bool add) {
-  const Eigen::Index n = W.rows(), r = W.cols();
-  if (!add) P.setZero(n, V.rows());
-  for (Eigen::Index j = 0; j < V.rows(); ++j) {
-    double* __restrict p = P.data() + j * n;
-    for (Eigen::Index c = 0; c < r; ++c) {
-      const double v = V(j, c);
-      const double* __restrict w = W.data() + c * n;
-      for (Eigen::Index i = 0; i < n; ++i) p[i] += v * w[i];
-    }
+  if (add) {
+    add_product_transposed(W, V, 1.0, P);
+  } else {
+    product_transposed(W, V, P);
   }
 }
 
@@ -116,7 +113,7 @@ void ErrorBudget::update(std::size_t sensor_index, const MeasurementModel& joint
 }
 
 void ErrorBudget::batched_sandwich(const Eigen::MatrixXd& X, const std::vector<std::size_t>& sources,
-                                   const std::vector<const Eigen::MatrixXd*>& inputs, bool add) const {
+                                   const std::vector<const Eigen::MatrixXd*>& inputs) const {
   const Eigen::Index n = n_, k = static_cast<Eigen::Index>(sources.size());
   if (k == 0) return;
   // [X Q_1 … X Q_k] = X [Q_1 … Q_k], restacked vertically, then · Xᵀ: X Q_i Xᵀ in row block i.
@@ -135,16 +132,22 @@ void ErrorBudget::batched_sandwich(const Eigen::MatrixXd& X, const std::vector<s
   R.noalias() = V * X.transpose();
   for (Eigen::Index i = 0; i < k; ++i) {
     double* P = P_[sources[static_cast<std::size_t>(i)]].data();
-    for (Eigen::Index j = 0; j < n; ++j) {
-      const double* r = R.data() + j * n * k + i * n;
-      double* p = P + j * n;
-      if (add) {
-        for (Eigen::Index a = 0; a < n; ++a) p[a] += r[a];
-      } else {
-        std::copy_n(r, n, p);
-      }
-    }
+    for (Eigen::Index j = 0; j < n; ++j) std::copy_n(R.data() + j * n * k + i * n, n, P + j * n);
   }
+}
+
+// U = I − G H with G = [G_1 … G_m] (N x r) and H = [H_1; …; H_m] (r x N), r the measurement
+// rows of the cycle; with Y = Q Hᵀ (Q symmetric, so Yᵀ = H Q), S = H Y and V = Y − G Sᵀ/2,
+//   U Q Uᵀ = Q − G Yᵀ − Y Gᵀ + G S Gᵀ = Q − G Vᵀ − V Gᵀ,
+// 4 N² r + O(N r²) multiply-adds (Hᵀ's zeros skipped) instead of the sandwich's 4 N³.
+void ErrorBudget::add_through_updates(Eigen::MatrixXd& P, const Eigen::MatrixXd& Q) const {
+  product_transposed(Q, H_all_, Y_);
+  S_.noalias() = H_all_.lazyProduct(Y_);
+  V_ = Y_;
+  add_product_transposed(G_all_, S_, -0.5, V_);
+  P += Q;
+  add_product_transposed(G_all_, V_, -1.0, P);
+  add_product_transposed(V_, G_all_, -1.0, P);
 }
 
 void ErrorBudget::make_full(std::size_t s) const {
@@ -193,7 +196,7 @@ void ErrorBudget::flush() const {
       factor_columns += sources_[s].F.cols();
     }
   }
-  batched_sandwich(M, full_, inputs_, false);
+  batched_sandwich(M, full_, inputs_);
   // Factored sources: F ← M F, side by side.
   if (!factored_.empty()) {
     factor_stack_.resize(n_, factor_columns);
@@ -211,9 +214,8 @@ void ErrorBudget::flush() const {
   }
 
   // Process noise of the propagation, through the updates that followed: P += U Qd Uᵀ. A term
-  // on few states (a scalar FOGM drive) directly as U_J Q_JJ U_Jᵀ, the others side by side.
-  batch_.clear();
-  inputs_.clear();
+  // on few states (a scalar FOGM drive) directly as U_J Q_JJ U_Jᵀ, the others through the low
+  // rank of U (add_through_updates).
   for (std::size_t i = 0; i < num_qd_; ++i) {
     const auto& [s, Q] = pending_qd_[i];
     make_full(s);
@@ -223,8 +225,7 @@ void ErrorBudget::flush() const {
     }
     std::vector<Eigen::Index>& rows = support_rows_;
     if (!support(Q, n_ / 2, rows)) {
-      batch_.push_back(s);
-      inputs_.push_back(&Q);
+      add_through_updates(P_[s], Q);
       continue;
     }
     const Eigen::Index r = static_cast<Eigen::Index>(rows.size());
@@ -235,7 +236,6 @@ void ErrorBudget::flush() const {
     }
     outer(P_[s], UJ.lazyProduct(QJ), UJ, true);
   }
-  if (has_update) batched_sandwich(U_, batch_, inputs_, true);
 
   // Sensor noise: P_j += G_j R_j G_jᵀ.
   for (std::size_t i = 0; i < num_gains_; ++i) {

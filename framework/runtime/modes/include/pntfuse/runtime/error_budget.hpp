@@ -11,7 +11,8 @@
 // earlier G by its A, an N x m_j product). The next read (covariance(s), total()) or propagate()
 // forms U = A_m ⋯ A_1 = I − Σ_j G_j H_j and M = U Φ and applies, once,
 //   P_s ← M P_s Mᵀ + U Qd_s Uᵀ + Σ_{j: sensor of s} G_j R_j G_jᵀ,
-// with all sources side by side in one pair of products. Sources that only ever propagate (the
+// with all sources side by side in one pair of products for M P_s Mᵀ, and U Qd_s Uᵀ through the
+// low rank of U − I. Sources that only ever propagate (the
 // initial terms) stay factored, P_s = F_s C_s F_sᵀ with F_s of the rank of their initial term.
 #include <pntfuse/fusion_strategy.hpp>
 #include <pntfuse/types.hpp>
@@ -56,10 +57,12 @@ class ErrorBudget {
   std::size_t add_source(const std::string& name, const Eigen::MatrixXd& P0);
   void flush() const;
   void make_full(std::size_t source) const;
-  // P_s ← X P_s Xᵀ (add = false) or P_s += X Q_k Xᵀ (add = true) for the listed sources, in two
-  // products over all of them side by side.
+  // P += U Q Uᵀ (Q symmetric) through the low rank of U = I − G_all H_all.
+  void add_through_updates(Eigen::MatrixXd& P, const Eigen::MatrixXd& Q) const;
+  // P_s ← X Q_s Xᵀ (Q_s = *inputs[i], P_s of sources[i]) for the listed sources, in two products
+  // over all of them side by side.
   void batched_sandwich(const Eigen::MatrixXd& X, const std::vector<std::size_t>& sources,
-                        const std::vector<const Eigen::MatrixXd*>& inputs, bool add) const;
+                        const std::vector<const Eigen::MatrixXd*>& inputs) const;
 
   std::vector<std::string> names_;
   std::map<std::string, std::size_t> index_;
@@ -78,8 +81,9 @@ class ErrorBudget {
   mutable std::size_t num_gains_ = 0;
   // Workspace.
   mutable Eigen::MatrixXd U_, M_, G_all_, H_all_, factor_stack_, factor_product_;
+  mutable Eigen::MatrixXd Y_, S_, V_;  // add_through_updates: N x r, r x r, N x r
   mutable std::vector<double> horizontal_, product_, vertical_, result_;
-  mutable std::vector<std::size_t> full_, factored_, batch_;
+  mutable std::vector<std::size_t> full_, factored_;
   mutable std::vector<Eigen::Index> support_rows_;
   mutable std::vector<const Eigen::MatrixXd*> inputs_;
 };
