@@ -1,7 +1,8 @@
 set(fusion_test_libs pntfuse_runtime_engine pntfuse_ekf_model pntfuse_ukf_model pntfuse_test_toy_models
   GTest::gtest_main pntfuse_warnings)
 
-add_executable(fusion_tests linear_test.cpp ukf_vs_ekf_test.cpp breakdown_test.cpp gating_test.cpp)
+add_executable(fusion_tests linear_test.cpp ukf_vs_ekf_test.cpp breakdown_test.cpp gating_test.cpp
+  kalman_algebra_test.cpp)
 target_link_libraries(fusion_tests PRIVATE ${fusion_test_libs})
 gtest_discover_tests(fusion_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit)
 
