@@ -455,35 +455,95 @@ void factor_innovation(const Eigen::MatrixXd& S, Eigen::LLT<Eigen::MatrixXd>& ll
   }
 }
 
-// S symmetric: Kᵀ = S⁻¹ P_xzᵀ = L⁻ᵀ L⁻¹ P_xzᵀ. For the few rows of a typical measurement, one
-// forward and one back substitution per state (row of K), straight from P_xz into K; larger S
-// through Eigen's blocked triangular solves.
-void solve_gain(const Eigen::LLT<Eigen::MatrixXd>& llt, const Eigen::MatrixXd& P_xz, Eigen::MatrixXd& Kt,
-                Eigen::MatrixXd& K) {
+namespace {
+
+constexpr Eigen::Index kSubstitutionMax = 8;
+
+// K = P_xz S⁻¹ with S = L Lᵀ (L: the lower triangle of `L`, m <= kSubstitutionMax): for each state
+// (row of K) one forward and one back substitution, straight from P_xz into K.
+void gain_by_substitution(const Eigen::MatrixXd& L, const Eigen::MatrixXd& P_xz, Eigen::MatrixXd& K) {
   const Eigen::Index n = P_xz.rows(), m = P_xz.cols();
-  constexpr Eigen::Index kSubstitutionMax = 8;
-  if (m > kSubstitutionMax) {
-    Kt = P_xz.transpose();
-    llt.solveInPlace(Kt);
-    K = Kt.transpose();
-    return;
-  }
-  const Eigen::MatrixXd& L = llt.matrixLLT();  // lower triangle
+  double inverse_diagonal[kSubstitutionMax];
+  for (Eigen::Index i = 0; i < m; ++i) inverse_diagonal[i] = 1.0 / L(i, i);
   K.resize(n, m);
   double y[kSubstitutionMax];
   for (Eigen::Index c = 0; c < n; ++c) {
     for (Eigen::Index i = 0; i < m; ++i) {
       double v = P_xz(c, i);
       for (Eigen::Index k = 0; k < i; ++k) v -= L(i, k) * y[k];
-      y[i] = v / L(i, i);
+      y[i] = v * inverse_diagonal[i];
     }
     for (Eigen::Index i = m - 1; i >= 0; --i) {
       double v = y[i];
       for (Eigen::Index k = i + 1; k < m; ++k) v -= L(k, i) * y[k];
-      y[i] = v / L(i, i);
+      y[i] = v * inverse_diagonal[i];
     }
     for (Eigen::Index i = 0; i < m; ++i) K(c, i) = y[i];
   }
+}
+
+}  // namespace
+
+// S symmetric: Kᵀ = S⁻¹ P_xzᵀ. For the few rows of a typical measurement by substitution; larger
+// S through Eigen's blocked triangular solves.
+void solve_gain(const Eigen::LLT<Eigen::MatrixXd>& llt, const Eigen::MatrixXd& P_xz, Eigen::MatrixXd& Kt,
+                Eigen::MatrixXd& K) {
+  if (P_xz.cols() > kSubstitutionMax) {
+    Kt = P_xz.transpose();
+    llt.solveInPlace(Kt);
+    K = Kt.transpose();
+    return;
+  }
+  gain_by_substitution(llt.matrixLLT(), P_xz, K);
+}
+
+void joseph_update(const Eigen::MatrixXd& P, const Eigen::MatrixXd& H, const Eigen::MatrixXd& R,
+                   JosephWorkspace& w, UpdateResult& out, Eigen::MatrixXd& P_out) {
+  const Eigen::Index n = P.rows(), m = H.rows();
+  product_transposed(P, H, w.PHt);  // P Hᵀ over the non-zeros of H
+  // S = R + H (P Hᵀ), symmetrized.
+  Eigen::MatrixXd& S = out.S;
+  S.resize(m, m);
+  for (Eigen::Index c = 0; c < m; ++c)
+    for (Eigen::Index r = 0; r < m; ++r) {
+      double v = 0.0;
+      for (Eigen::Index k = 0; k < n; ++k) v += H(r, k) * w.PHt(k, c);
+      S(r, c) = R(r, c) + v;
+    }
+  symmetrize(S);
+  // S = L Lᵀ: by hand for the few rows of a typical measurement (factor_innovation gives the
+  // error), by Eigen beyond kSubstitutionMax.
+  if (m > kSubstitutionMax) {
+    factor_innovation(S, w.llt);
+    solve_gain(w.llt, w.PHt, w.Kt, out.K);
+  } else {
+    w.L.setZero(m, m);
+    for (Eigen::Index j = 0; j < m; ++j) {
+      double d = S(j, j);
+      for (Eigen::Index k = 0; k < j; ++k) d -= w.L(j, k) * w.L(j, k);
+      if (!(d > 0.0) || !std::isfinite(d)) {
+        factor_innovation(S, w.llt);  // throws, naming the smallest eigenvalue
+        throw std::runtime_error("numerical breakdown: innovation covariance S = H P Hᵀ + R is not positive definite");
+      }
+      const double l_jj = std::sqrt(d);
+      w.L(j, j) = l_jj;
+      for (Eigen::Index i = j + 1; i < m; ++i) {
+        double v = S(i, j);
+        for (Eigen::Index k = 0; k < j; ++k) v -= w.L(i, k) * w.L(j, k);
+        w.L(i, j) = v / l_jj;
+      }
+    }
+    gain_by_substitution(w.L, w.PHt, out.K);
+  }
+  const Eigen::MatrixXd& K = out.K;
+  // W = (I − K H) P = P − K (P Hᵀ)ᵀ, then W (I − K H)ᵀ + K R Kᵀ = W − (W Hᵀ − K R) Kᵀ. The second
+  // step works on W, already small where the update collapsed P: its rounding is relative to W,
+  // not to P (a one-step expansion P − K Vᵀ − V Kᵀ loses positivity there; linear_test).
+  P_out = P;
+  add_product_transposed(K, w.PHt, -1.0, P_out);
+  product_transposed(P_out, H, w.WHt);
+  add_product_transposed(K, R, -1.0, w.WHt);
+  add_product_transposed(w.WHt, K, -1.0, P_out);
 }
 
 void apply_gain(const MeasurementModel& joint, const Eigen::VectorXd& predicted, UpdateResult& out,

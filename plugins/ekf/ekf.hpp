@@ -4,8 +4,7 @@
 // keeping P symmetric positive semi-definite under rounding where P − K H P does not.
 // Options: none (a `fusion.options` node, if any, is left unread, so its keys are reported).
 #include <pntfuse/fusion_strategy.hpp>
-
-#include <Eigen/Cholesky>
+#include <pntfuse/kalman.hpp>
 
 #include <vector>
 
@@ -20,20 +19,15 @@ class Ekf final : public FusionStrategy {
   void do_propagate(const DiscreteDynamics& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
                     Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out) override;
   // K = P Hᵀ S⁻¹ (Cholesky solve), S = H P Hᵀ + R; x⁺ = x + K (z − h) when z is given;
-  // P⁺ = (I − K H) P (I − K H)ᵀ + K R Kᵀ.
+  // P⁺ = (I − K H) P (I − K H)ᵀ + K R Kᵀ (joseph_update).
   void do_update(const MeasurementModel& joint, const Eigen::VectorXd& x, const Eigen::MatrixXd& P,
                  Eigen::VectorXd& x_out, Eigen::MatrixXd& P_out, UpdateResult& out) override;
   std::unique_ptr<FusionStrategy> do_clone() const override { return std::make_unique<Ekf>(*this); }
 
-  // Scratch, reused across calls: updates keep one set per measurement size m, so a schedule
-  // mixing 1- and 3-row measurements allocates nothing once each size has been seen.
-  struct Scratch {
-    Eigen::MatrixXd PHt, WHt;  // N x m
-    Eigen::MatrixXd Kt;        // m x N
-    Eigen::LLT<Eigen::MatrixXd> llt;
-  };
+  // Scratch, reused across calls (kalman.hpp): updates keep one set per measurement size m, so
+  // a schedule mixing 1- and 3-row measurements allocates nothing once each size has been seen.
   Eigen::MatrixXd work_;
-  std::vector<Scratch> scratch_;  // indexed by m
+  std::vector<JosephWorkspace> work_update_;  // indexed by m
 };
 
 }  // namespace pntfuse::fusion

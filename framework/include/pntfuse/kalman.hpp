@@ -43,6 +43,23 @@ PNTFUSE_SDK_API void factor_innovation(const Eigen::MatrixXd& S, Eigen::LLT<Eige
 PNTFUSE_SDK_API void solve_gain(const Eigen::LLT<Eigen::MatrixXd>& llt, const Eigen::MatrixXd& P_xz,
                                 Eigen::MatrixXd& Kt, Eigen::MatrixXd& K);
 
+// Scratch of joseph_update, reused across calls (same sizes allocate nothing).
+struct JosephWorkspace {
+  Eigen::MatrixXd PHt, WHt;         // N x m
+  Eigen::MatrixXd L;                // m x m Cholesky factor of S (m <= 8)
+  Eigen::LLT<Eigen::MatrixXd> llt;  // m > 8, and the error path (S not positive definite)
+  Eigen::MatrixXd Kt;               // m x N, m > 8
+};
+
+// The covariance step of a Kalman update in Joseph form, valid for any gain:
+//   S = H P Hᵀ + R (symmetrized),  K = P Hᵀ S⁻¹,  P_out = (I − K H) P (I − K H)ᵀ + K R Kᵀ,
+// evaluated through the rank-m structure of K H: W = P − K (P Hᵀ)ᵀ, P_out = W − (W Hᵀ − K R) Kᵀ
+// (4 m N² + O(m² N) multiply-adds, H's zeros skipped). P symmetric N x N, H m x N, R m x m
+// symmetric; out.S and out.K are set. Throws like factor_innovation when S is not positive
+// definite or not finite.
+PNTFUSE_SDK_API void joseph_update(const Eigen::MatrixXd& P, const Eigen::MatrixXd& H, const Eigen::MatrixXd& R,
+                                   JosephWorkspace& work, UpdateResult& out, Eigen::MatrixXd& P_out);
+
 // The estimate step of an update with gain out.K (N x m): when the model has a measurement,
 // out.innovation = z − predicted (m) and x_out = x + K·innovation; in covariance mode (z empty)
 // nothing, since the estimate is then left as it is.
