@@ -10,10 +10,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <limits>
 #include <set>
+#include <sstream>
+#include <string>
 #include <thread>
+#include <vector>
 
 namespace {
 
@@ -242,6 +246,37 @@ TEST(CsvWriter, WritesHeaderAndRowsThatRoundTrip) {
   CsvWriter shortest(exact, {"x"}, 0);
   shortest.row({0.1 + 0.2});
   EXPECT_EQ(std::stod(exact.str().substr(2)), 0.1 + 0.2);  // shortest round-trip form
+  EXPECT_THROW(CsvWriter(exact, {"x"}, 18), std::invalid_argument);
+  EXPECT_THROW(CsvWriter(exact, {"x"}, -1), std::invalid_argument);
+}
+
+// A row of a column-major matrix (strided) as the writers pass it, and rows of the longest
+// values each precision gives: every value whole, in order.
+TEST(CsvWriter, WritesMatrixRowsAndLongestValues) {
+  Eigen::MatrixXd sigma(2, 3);
+  sigma << 1.0, 2.5e-7, 3.0, 4.0, 5.0, -6.125;
+  std::ostringstream out;
+  CsvWriter csv(out, {"t", "a", "b", "c"});
+  for (Eigen::Index r = 0; r < sigma.rows(); ++r) csv.row(10.0 * static_cast<double>(r), sigma.row(r).transpose());
+  EXPECT_EQ(out.str(), "t,a,b,c\n0,1,2.5e-07,3\n10,4,5,-6.125\n");
+
+  const std::vector<double> longest(40, -2.2250738585072014e-308);  // 24 chars in the shortest form
+  for (int precision : {0, 9, 17}) {
+    std::ostringstream text;
+    CsvWriter wide(text, std::vector<std::string>(longest.size(), "x"), precision);
+    wide.row(longest);
+    wide.row(longest);
+    char value[40];
+    const std::string one = precision == 0
+                                ? std::string(value, std::to_chars(value, value + sizeof value, longest[0]).ptr)
+                                : std::string(value, std::to_chars(value, value + sizeof value, longest[0],
+                                                                   std::chars_format::general, precision).ptr);
+    std::string row;
+    for (std::size_t i = 0; i < longest.size(); ++i) row += (i ? "," : "") + one;
+    std::string header;
+    for (std::size_t i = 0; i < longest.size(); ++i) header += i ? ",x" : "x";
+    EXPECT_EQ(text.str(), header + "\n" + row + "\n" + row + "\n") << "precision " << precision;
+  }
 }
 
 TEST(JsonWriter, WritesNestedEscapedJson) {

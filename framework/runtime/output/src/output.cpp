@@ -239,49 +239,52 @@ std::string csv_field(const std::string& text) {
   return out + "\"";
 }
 
+// Room for one value and its separator: format_general writes within 32 chars, the shortest
+// round-trip form of a double takes at most 24.
+constexpr std::size_t kCsvValueRoom = 33;
+
 }  // namespace
 
 CsvWriter::CsvWriter(std::ostream& out, std::vector<std::string> header, int precision)
-    : out_(out), header_size_(header.size()), precision_(precision) {
+    : out_(out), header_size_(header.size()), precision_(precision), line_(header.size() * kCsvValueRoom) {
   if (header.empty()) throw std::invalid_argument("CsvWriter: empty header");
+  if (precision < 0 || precision > 17)
+    throw std::invalid_argument("CsvWriter: precision " + std::to_string(precision) + ", expected 0..17");
   std::string line;
   for (std::size_t i = 0; i < header.size(); ++i) line += (i ? "," : "") + csv_field(header[i]);
   line += '\n';
   out_ << line;
 }
 
-void CsvWriter::append(double value) {
-  char buf[40];
-  char* end = precision_ > 0 ? format_general(value, precision_, buf) : std::to_chars(buf, buf + sizeof buf, value).ptr;
-  line_.append(buf, end);
+char* CsvWriter::begin_row(std::size_t count) {
+  if (count != header_size_)
+    throw std::invalid_argument("CsvWriter: row of " + std::to_string(count) + " values for " +
+                                std::to_string(header_size_) + " columns");
+  return line_.data();
+}
+
+char* CsvWriter::put(char* out, double value) const {
+  out = precision_ > 0 ? format_general(value, precision_, out) : std::to_chars(out, out + 24, value).ptr;
+  *out = ',';
+  return out + 1;
+}
+
+void CsvWriter::end_row(char* end) {
+  end[-1] = '\n';  // in place of the last separator
+  out_.write(line_.data(), end - line_.data());
 }
 
 void CsvWriter::row(const double* values, std::size_t count) {
-  if (count != header_size_)
-    throw std::invalid_argument("CsvWriter: row of " + std::to_string(count) + " values for " +
-                                std::to_string(header_size_) + " columns");
-  line_.clear();
-  for (std::size_t i = 0; i < count; ++i) {
-    if (i) line_ += ',';
-    append(values[i]);
-  }
-  line_ += '\n';
-  out_.write(line_.data(), static_cast<std::streamsize>(line_.size()));
+  char* out = begin_row(count);
+  for (std::size_t i = 0; i < count; ++i) out = put(out, values[i]);
+  end_row(out);
 }
 
-void CsvWriter::row(double first, const Eigen::Ref<const Eigen::VectorXd>& rest) {
-  const std::size_t count = 1 + static_cast<std::size_t>(rest.size());
-  if (count != header_size_)
-    throw std::invalid_argument("CsvWriter: row of " + std::to_string(count) + " values for " +
-                                std::to_string(header_size_) + " columns");
-  line_.clear();
-  append(first);
-  for (Eigen::Index i = 0; i < rest.size(); ++i) {
-    line_ += ',';
-    append(rest[i]);
-  }
-  line_ += '\n';
-  out_.write(line_.data(), static_cast<std::streamsize>(line_.size()));
+void CsvWriter::row(double first, const Eigen::Ref<const Eigen::VectorXd, 0, Eigen::InnerStride<>>& rest) {
+  char* out = begin_row(1 + static_cast<std::size_t>(rest.size()));
+  out = put(out, first);
+  for (Eigen::Index i = 0; i < rest.size(); ++i) out = put(out, rest[i]);
+  end_row(out);
 }
 
 JsonWriter::JsonWriter(std::ostream& out, int indent) : out_(out), indent_(indent) {}

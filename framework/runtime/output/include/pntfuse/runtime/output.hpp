@@ -102,23 +102,26 @@ Sha256Implementation sha256_implementation();
 std::string sha256_hex(std::string_view bytes, Sha256Implementation implementation);
 std::string sha256_hex_of_file(const std::filesystem::path& file);  // throws std::runtime_error
 
-// CSV of doubles: a header row, then rows of exactly header.size() values, formatted with
-// std::to_chars (`precision` significant digits like %.*g; 0 = shortest round-trip).
+// CSV of doubles: a header row, then rows of exactly header.size() values, formatted like
+// %.*g with `precision` significant digits (format_general; 0 = shortest round-trip form). Each
+// row is built in a buffer allocated once and goes to the stream in one write.
 class CsvWriter {
  public:
   CsvWriter(std::ostream& out, std::vector<std::string> header, int precision = 9);
   void row(const double* values, std::size_t count);
   void row(const std::vector<double>& values) { row(values.data(), values.size()); }
-  // A row made of `first` (e.g. t) followed by `rest`.
-  void row(double first, const Eigen::Ref<const Eigen::VectorXd>& rest);
+  // A row made of `first` (e.g. t) followed by `rest` (any stride: a matrix row is not copied).
+  void row(double first, const Eigen::Ref<const Eigen::VectorXd, 0, Eigen::InnerStride<>>& rest);
   std::size_t columns() const { return header_size_; }
 
  private:
-  void append(double value);
+  char* begin_row(std::size_t count);        // checks the count; the row's start in line_
+  char* put(char* out, double value) const;  // the value and a ','
+  void end_row(char* end);                   // the last ',' becomes '\n'; writes the row
   std::ostream& out_;
   std::size_t header_size_;
   int precision_;
-  std::string line_;
+  std::vector<char> line_;
 };
 
 // Streaming JSON, pretty-printed. Misuse (a value in an object without a key, unbalanced
