@@ -43,16 +43,17 @@ void write_error_budget(const std::filesystem::path& dir, const CovarianceResult
   {
     AtomicFile out(dir / kErrorBudgetCsv);
     out.stream() << "source,state,final_variance,final_share,peak_variance,peak_share\n";
+    std::vector<Eigen::Index> peak(static_cast<std::size_t>(n));  // per state: the epoch of its largest total variance
+    for (Eigen::Index j = 0; j < n; ++j) total_variance.col(j).maxCoeff(&peak[static_cast<std::size_t>(j)]);
     char line[512];
     for (std::size_t s = 0; s < result.budget_sources.size(); ++s) {
       const Eigen::MatrixXd& v = result.budget_variance[s];
       for (Eigen::Index j = 0; j < n; ++j) {
-        Eigen::Index peak = 0;
-        total_variance.col(j).maxCoeff(&peak);
+        const Eigen::Index peak_epoch = peak[static_cast<std::size_t>(j)];
         const double final_total = total_variance(epochs - 1, j);
-        const double peak_total = total_variance(peak, j);
+        const double peak_total = total_variance(peak_epoch, j);
         const double final_v = v(epochs - 1, j);
-        const double peak_v = v(peak, j);
+        const double peak_v = v(peak_epoch, j);
         std::snprintf(line, sizeof line, "%s,%s,%.9g,%.6g,%.9g,%.6g\n", result.budget_sources[s].c_str(),
                       result.state_names[static_cast<std::size_t>(j)].c_str(), final_v,
                       final_total > 0 ? final_v / final_total : 0.0, peak_v,
