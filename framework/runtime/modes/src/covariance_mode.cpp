@@ -112,7 +112,7 @@ class CovarianceDriver {
       return;
     }
     if (!budget_) return;
-    record_budget(row, budget_->num_sources(), [&](std::size_t s) { return budget_->covariance(s).diagonal(); });
+    record_budget(row, budget_->num_sources(), [&](std::size_t s) { return budget_->variance(s); });
   }
 
   std::vector<std::string> budget_sources() const {

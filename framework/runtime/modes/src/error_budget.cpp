@@ -25,13 +25,12 @@ bool support(const Eigen::MatrixXd& P, Eigen::Index limit, std::vector<Eigen::In
   return true;
 }
 
-// P (+)= W Vᵀ for thin W, V (N x r): column sweeps (kalman.hpp) instead of a blocked product,
-// which costs more than the arithmetic at these shapes.
+// P (+)= W Vᵀ for thin, dense W, V (N x r).
 void outer(Eigen::MatrixXd& P, const Eigen::MatrixXd& W, const Eigen::MatrixXd& V, bool add) {
   if (add) {
-    add_product_transposed(W, V, 1.0, P);
+    P.noalias() += W * V.transpose();
   } else {
-    product_transposed(W, V, P);
+    P.noalias() = W * V.transpose();
   }
 }
 
@@ -52,12 +51,15 @@ std::size_t ErrorBudget::add_source(const std::string& name, const Eigen::Matrix
   const auto it = index_.find(name);
   if (it != index_.end()) {
     s = it->second;
+    form(s);
     P_[s] += P0;
+    variance_[s] = P_[s].diagonal();
   } else {
     s = names_.size();
     index_.emplace(name, s);
     names_.push_back(name);
     P_.push_back(P0);
+    variance_.push_back(P0.diagonal());
     sources_.emplace_back();
   }
   // Factored as P = E_J P_JJ E_Jᵀ on the rows J it touches, unless that is most of the state.
@@ -141,20 +143,21 @@ void ErrorBudget::batched_sandwich(const Eigen::MatrixXd& X, const std::vector<s
 //   U Q Uᵀ = Q − G Yᵀ − Y Gᵀ + G S Gᵀ = Q − G Vᵀ − V Gᵀ,
 // 4 N² r + O(N r²) multiply-adds (Hᵀ's zeros skipped) instead of the sandwich's 4 N³.
 void ErrorBudget::add_through_updates(Eigen::MatrixXd& P, const Eigen::MatrixXd& Q) const {
-  product_transposed(Q, H_all_, Y_);
+  product_transposed(Q, H_all_, Y_);  // over the non-zeros of H
   S_.noalias() = H_all_.lazyProduct(Y_);
   V_ = Y_;
-  add_product_transposed(G_all_, S_, -0.5, V_);
+  V_.noalias() -= 0.5 * G_all_ * S_.transpose();
   P += Q;
-  add_product_transposed(G_all_, V_, -1.0, P);
-  add_product_transposed(V_, G_all_, -1.0, P);
+  P.noalias() -= G_all_ * V_.transpose();
+  P.noalias() -= V_ * G_all_.transpose();
 }
 
 void ErrorBudget::make_full(std::size_t s) const {
   Source& source = sources_[s];
   if (!source.factored) return;
-  if (source.F.cols() > 0) outer(P_[s], source.F.lazyProduct(source.C), source.F, false);
+  if (source.F.cols() > 0) outer(P_[s], source.F * source.C, source.F, false);
   source.factored = false;
+  source.stale = false;
   source.F.resize(0, 0);
   source.C.resize(0, 0);
 }
@@ -239,16 +242,27 @@ void ErrorBudget::flush() const {
 
   // Sensor noise: P_j += G_j R_j G_jᵀ.
   for (std::size_t i = 0; i < num_gains_; ++i) {
-    const PendingGain& g = pending_gains_[i];
+    PendingGain& g = pending_gains_[i];
     make_full(g.source);
-    outer(P_[g.source], g.G.lazyProduct(g.R), g.G, true);
+    g.GR.noalias() = g.G * g.R;
+    outer(P_[g.source], g.GR, g.G, true);
   }
 
-  // The factored sources that are left: P = F C Fᵀ.
-  for (std::size_t s : factored_) {
-    const Source& source = sources_[s];
-    if (!source.factored) continue;
-    outer(P_[s], source.F.lazyProduct(source.C), source.F, false);
+  // Variances; a factored source's P = F C Fᵀ is formed only when covariance() asks for it.
+  for (std::size_t s = 0; s < sources_.size(); ++s) {
+    Source& source = sources_[s];
+    Eigen::VectorXd& d = variance_[s];
+    if (!source.factored) {
+      d = P_[s].diagonal();
+      continue;
+    }
+    source.stale = true;
+    d.setZero(n_);
+    const Eigen::MatrixXd& F = source.F;
+    const Eigen::MatrixXd& C = source.C;
+    for (Eigen::Index a = 0; a < F.cols(); ++a)
+      for (Eigen::Index b = 0; b < F.cols(); ++b)
+        for (Eigen::Index i = 0; i < n_; ++i) d[i] += F(i, a) * C(a, b) * F(i, b);
   }
 
   has_phi_ = false;
@@ -256,15 +270,27 @@ void ErrorBudget::flush() const {
   num_gains_ = 0;
 }
 
+void ErrorBudget::form(std::size_t s) const {
+  Source& source = sources_[s];
+  if (!source.stale) return;
+  outer(P_[s], source.F * source.C, source.F, false);
+  source.stale = false;
+}
+
 const Eigen::MatrixXd& ErrorBudget::covariance(std::size_t source) const {
   flush();
+  form(source);
   return P_.at(source);
 }
 
-Eigen::MatrixXd ErrorBudget::total() const {
+const Eigen::VectorXd& ErrorBudget::variance(std::size_t source) const {
   flush();
+  return variance_.at(source);
+}
+
+Eigen::MatrixXd ErrorBudget::total() const {
   Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(n_, n_);
-  for (const Eigen::MatrixXd& P : P_) sum += P;
+  for (std::size_t s = 0; s < P_.size(); ++s) sum += covariance(s);
   return sum;
 }
 

@@ -38,6 +38,8 @@ class ErrorBudget {
   // The contribution of one source and their sum. Both apply what is pending first (mutable
   // state): not to be called concurrently with each other or with propagate()/update().
   const Eigen::MatrixXd& covariance(std::size_t source) const;
+  // Its diagonal (N), without forming a factored source's matrix: what a run records per epoch.
+  const Eigen::VectorXd& variance(std::size_t source) const;
   Eigen::MatrixXd total() const;
 
  private:
@@ -45,6 +47,7 @@ class ErrorBudget {
   // full (P itself).
   struct Source {
     bool factored = true;
+    bool stale = false;  // factored: P_ not yet formed from F C Fᵀ since the last flush
     Eigen::MatrixXd F, C;
   };
   struct PendingGain {
@@ -52,11 +55,13 @@ class ErrorBudget {
     Eigen::MatrixXd G;  // N x m: A_m ⋯ A_{j+1} K_j
     Eigen::MatrixXd H;  // m x N
     Eigen::MatrixXd R;  // m x m
+    Eigen::MatrixXd GR;  // N x m workspace: G R
   };
 
   std::size_t add_source(const std::string& name, const Eigen::MatrixXd& P0);
   void flush() const;
   void make_full(std::size_t source) const;
+  void form(std::size_t source) const;  // P_ of a stale factored source from F C Fᵀ
   // P += U Q Uᵀ (Q symmetric) through the low rank of U = I − G_all H_all.
   void add_through_updates(Eigen::MatrixXd& P, const Eigen::MatrixXd& Q) const;
   // P_s ← X Q_s Xᵀ (Q_s = *inputs[i], P_s of sources[i]) for the listed sources, in two products
@@ -71,6 +76,7 @@ class ErrorBudget {
 
   mutable std::vector<Source> sources_;
   mutable std::vector<Eigen::MatrixXd> P_;  // each source's covariance as of the last flush
+  mutable std::vector<Eigen::VectorXd> variance_;  // and its diagonal
 
   // Pending since the last flush (the vectors keep their storage; the counts say what is used).
   mutable bool has_phi_ = false;
