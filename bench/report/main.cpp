@@ -3,8 +3,9 @@
 // the scenario in-process (default: the shipped configs/ottawa_magnav_lidar.yaml, covariance
 // mode, its error budget on, plots off: `output.plots=false`), then times plot_run on its
 // output directory with the default PlotOptions (what `pntfuse run` draws). Prints the median
-// wall and CPU times (CPU of the plots includes the gnuplot processes), plots / analysis, and
-// the machine (cores, load average), which matters: the wall times are for a shared machine.
+// wall and CPU times (CPU of the plots includes the gnuplot processes), plots / analysis (with
+// the budget as configured, and alone: budget off, issue 10's reference), and the machine
+// (cores, load average), which matters: the wall times are for a shared machine.
 #include "../common/bench_machine.hpp"
 
 #include <pntfuse/runtime/modes.hpp>
@@ -92,11 +93,9 @@ int main(int argc, char** argv) {
   std::printf("scenario: %s (error budget as configured, output.plots=false), %d repeats, "
               "medians\n", scenario_file.c_str(), repeats);
 
-  std::vector<double> run_wall, run_cpu, plot_wall, plot_cpu, total_wall;
-  std::size_t figures = 0;
-  for (int r = 0; r < repeats; ++r) {
-    const Timed run = timed([&] {
-      runtime::Scenario scenario = runtime::load_scenario(scenario_file, {"output.plots=false"});
+  const auto analysis = [&](const std::vector<std::string>& overrides) {
+    return timed([&] {
+      runtime::Scenario scenario = runtime::load_scenario(scenario_file, overrides);
       runtime::PluginLoader loader(null_logger());
       const runtime::ResolvedScenario resolved =
           runtime::resolve_scenario(std::move(scenario), loader, null_logger());
@@ -105,6 +104,15 @@ int main(int argc, char** argv) {
       options.progress = false;
       runtime::run_scenario(resolved, options);
     });
+  };
+  std::vector<double> run_wall, run_cpu, plot_wall, plot_cpu, total_wall, alone_wall, alone_cpu;
+  std::size_t figures = 0;
+  for (int r = 0; r < repeats; ++r) {
+    // The analysis alone (no error budget) first: what the issue's plots target is measured by.
+    const Timed alone = analysis({"output.plots=false", "error_budget=false"});
+    alone_wall.push_back(alone.wall_s);
+    alone_cpu.push_back(alone.cpu_s);
+    const Timed run = analysis({"output.plots=false"});
     const Timed plot = timed([&] {
       const runtime::PlotResult result = runtime::plot_run(out, runtime::PlotOptions{});
       figures = result.figures.size();
@@ -127,6 +135,9 @@ int main(int argc, char** argv) {
               "(ours + gnuplot)\n", figures, p, median(plot_cpu));
   std::printf("plots / analysis: %.2f (wall), %.2f (CPU); analysis + plots: %.3f s wall\n",
               p / a, median(plot_cpu) / median(run_cpu), median(total_wall));
+  std::printf("analysis alone (error budget off, plots off): %.3f s wall, %.3f s CPU; plots / "
+              "analysis alone: %.2f (wall), %.2f (CPU)\n",
+              median(alone_wall), median(alone_cpu), p / median(alone_wall), median(plot_cpu) / median(alone_cpu));
   std::printf("load average at end: %s\n", load_average().c_str());
   return 0;
 }
