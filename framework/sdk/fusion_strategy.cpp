@@ -393,7 +393,8 @@ void require_product_shapes(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, 
                                 shape(out) + "; expected N x K, M x K and N x M");
 }
 
-// From this size on Eigen's cache-blocked product beats the column sweeps of the kernel above.
+// From this size on, where the matrices no longer fit the L1 cache, Eigen's cache-blocked
+// product (a size choice, not tuned: the typical 16-state run is far below it).
 constexpr Eigen::Index kBlockedProductFrom = 64;
 
 }  // namespace

@@ -1,7 +1,8 @@
 // The Kalman algebra of kalman.hpp against plain Eigen expressions: the sparse column sweeps
 // (product_transposed, add_product_transposed, propagate_covariance on both sides of its size
 // switch), the gain by substitution against Eigen's LLT solve on both sides of its size switch,
-// and is_symmetric on non-finite input.
+// joseph_update against the textbook Joseph form and on an indefinite S, and is_symmetric on
+// non-finite input.
 #include <pntfuse/kalman.hpp>
 
 #include <gtest/gtest.h>
@@ -91,6 +92,50 @@ TEST(KalmanAlgebra, GainBySubstitutionEqualsTheCholeskySolve) {
     ASSERT_EQ(K.cols(), m);
     EXPECT_LT(relative_error(K * S, P_xz), 1e-12) << m;
     EXPECT_LT(relative_error(K, P_xz * S.inverse()), 1e-12) << m;
+  }
+}
+
+TEST(KalmanAlgebra, JosephUpdateEqualsTheTextbookJosephForm) {
+  std::mt19937_64 rng(7);
+  // m on both sides of the written-out Cholesky (<= 8 rows), sparse and dense H.
+  for (Eigen::Index m : {1, 2, 3, 8, 9})
+    for (double zeros : {0.0, 0.7}) {
+      const Eigen::Index n = 16;
+      const Eigen::MatrixXd L = random_sparse(n, n, 0.0, rng);
+      const Eigen::MatrixXd P = L * L.transpose();
+      Eigen::MatrixXd H = random_sparse(m, n, zeros, rng);
+      H.col(0).setOnes();  // no all-zero row
+      const Eigen::MatrixXd LR = random_sparse(m, m, 0.0, rng);
+      const Eigen::MatrixXd R = LR * LR.transpose() + Eigen::MatrixXd::Identity(m, m);
+      pntfuse::JosephWorkspace work;
+      pntfuse::UpdateResult out;
+      Eigen::MatrixXd P_out;
+      pntfuse::joseph_update(P, H, R, work, out, P_out);
+      const Eigen::MatrixXd S = H * P * H.transpose() + R;
+      const Eigen::MatrixXd K = P * H.transpose() * S.inverse();
+      const Eigen::MatrixXd A = Eigen::MatrixXd::Identity(n, n) - K * H;
+      EXPECT_LT(relative_error(out.S, S), 1e-13) << m;
+      EXPECT_LT(relative_error(out.K, K), 1e-10) << m;
+      EXPECT_LT(relative_error(P_out, A * P * A.transpose() + K * R * K.transpose()), 1e-10) << m;
+    }
+}
+
+TEST(KalmanAlgebra, JosephUpdateRejectsAnIndefiniteInnovationCovariance) {
+  for (Eigen::Index m : {1, 3, 9}) {
+    const Eigen::MatrixXd P = Eigen::MatrixXd::Identity(4, 4);
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(m, 4);
+    for (Eigen::Index r = 0; r < m; ++r) H(r, r % 4) = 1.0;
+    const Eigen::MatrixXd R = -2.0 * Eigen::MatrixXd::Identity(m, m);  // S = H Hᵀ − 2 I: indefinite
+    pntfuse::JosephWorkspace work;
+    pntfuse::UpdateResult out;
+    Eigen::MatrixXd P_out;
+    try {
+      pntfuse::joseph_update(P, H, R, work, out, P_out);
+      ADD_FAILURE() << "no error for m = " << m;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("numerical breakdown: innovation covariance S"), std::string::npos)
+          << e.what();
+    }
   }
 }
 

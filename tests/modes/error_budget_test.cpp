@@ -148,6 +148,12 @@ TEST(ErrorBudget, BatchedDeferredEvaluationEqualsThePerSourceRecursion) {
     ASSERT_EQ(budget.num_sources(), names.size());
     EXPECT_EQ(budget.source_names(), names);
     for (std::size_t s = 0; s < names.size(); ++s) {
+      // The variances first: for a factored source they come from F C Fᵀ without forming it.
+      const Eigen::VectorXd variance = budget.variance(s);
+      const Eigen::VectorXd expected = reference[s].diagonal().cast<double>();
+      EXPECT_LE((variance - expected).cwiseAbs().maxCoeff(),
+                tolerance * std::max(1e-300, reference[s].cast<double>().cwiseAbs().maxCoeff()))
+          << names[s];
       const double d = relative_difference(budget.covariance(s), reference[s]);
       worst = std::max(worst, d);
       EXPECT_LT(d, tolerance) << names[s];
