@@ -1,4 +1,7 @@
-add_executable(modes_tests schedule_test.cpp error_budget_test.cpp augmented_covariance_test.cpp rts_smoother_test.cpp)
+add_executable(modes_tests schedule_test.cpp error_budget_test.cpp augmented_covariance_test.cpp rts_smoother_test.cpp
+  budget_pipeline_test.cpp)
+# budget_pipeline_test sees the library's internal pipeline through its src/ header.
+target_include_directories(modes_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../framework/runtime/modes/src)
 target_link_libraries(modes_tests PRIVATE pntfuse_runtime_modes pntfuse_ekf_model pntfuse_test_toy_models
   GTest::gtest_main pntfuse_warnings)
 gtest_discover_tests(modes_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit)

@@ -4,6 +4,7 @@ add_library(pntfuse_runtime_modes STATIC
   src/covariance_outputs.cpp
   src/derived_quantities.cpp
   src/augmented_covariance.cpp
+  src/budget_pipeline.cpp
   src/error_budget.cpp
   src/monte_carlo_ensemble.cpp
   src/measurement_faults.cpp

@@ -3,6 +3,7 @@
 #include <pntfuse/runtime/error_budget.hpp>
 #include <pntfuse/runtime/rts_smoother.hpp>
 
+#include "budget_pipeline.hpp"
 #include "timeline_walker.hpp"
 
 #include <algorithm>
@@ -38,6 +39,10 @@ class CovarianceDriver {
       std::vector<std::string> sensor_labels;
       for (const MeasurementEntry& m : plan.scenario->scenario.measurements) sensor_labels.push_back(m.label);
       budget_.emplace(engine.initial_covariance_terms(), sensor_labels);
+      // On its own thread: the recursions of the 15-odd sources cost more than the filter.
+      budget_pipeline_.emplace(*budget_, [this](Eigen::Index row) {
+        record_budget(row, budget_->num_sources(), [&](std::size_t s) { return budget_->variance(s); });
+      });
     }
     if (plan.scenario->scenario.fusion.rts_smoother) smoother_.emplace(engine.num_states(), false);
   }
@@ -55,7 +60,7 @@ class CovarianceDriver {
     return mid_reference_;
   }
   void propagated(std::size_t, const DiscreteDynamics& joint) {
-    if (budget_) budget_->propagate(joint);
+    if (budget_pipeline_) budget_pipeline_->propagate(joint);
     if (augmented_)
       augmented_->propagate(world_engine_->joint_dynamics(mid_reference_, t_from_s_, t_to_s_, by_source_), joint);
     if (smoother_) smoother_->predicted(joint.Phi, engine_.strategy().estimate(), engine_.strategy().covariance());
@@ -73,7 +78,7 @@ class CovarianceDriver {
     return &measurement_;
   }
   void updated(std::size_t i, const FusionEngine::Update& update) {
-    if (budget_) budget_->update(i, update.joint_model, update.result);
+    if (budget_pipeline_) budget_pipeline_->update(i, update.joint_model, update.result);
     if (!augmented_) return;
     const MeasurementModel* world =
         world_engine_->joint_model(i, measurement_, update_reference(event_), world_touched_[i]);
@@ -111,8 +116,11 @@ class CovarianceDriver {
       });
       return;
     }
-    if (!budget_) return;
-    record_budget(row, budget_->num_sources(), [&](std::size_t s) { return budget_->variance(s); });
+    if (budget_pipeline_) budget_pipeline_->epoch(row);
+  }
+  // After the walk: the budget's thread done (its error, if any, rethrown here).
+  void finish() {
+    if (budget_pipeline_) budget_pipeline_->finish();
   }
 
   std::vector<std::string> budget_sources() const {
@@ -138,6 +146,7 @@ class CovarianceDriver {
   }
 
   std::optional<ErrorBudget> budget_;
+  std::optional<BudgetPipeline> budget_pipeline_;  // feeds budget_ (declared after it: joined first)
   // With a `truth:` section: the world's engine (models only) and the augmented recursion.
   std::optional<FusionEngine> world_engine_;
   std::optional<AugmentedCovariance> augmented_;
@@ -164,6 +173,7 @@ CovarianceResult run_covariance_analysis(const RunPlan& plan, const Trajectory& 
   result.horizontal = HorizontalCovariance::for_states(result.state_names, result.t_s.size());
   CovarianceDriver driver(plan, truth, engine, error_budget, observer, result);
   result.counts = walk_timeline(plan, engine, driver);
+  driver.finish();
   result.final_covariance = driver.final_covariance();
   result.budget_sources = driver.budget_sources();
   if (driver.smoother()) result.smoothed_sigma = driver.smoother()->smooth().sigma;
