@@ -20,7 +20,7 @@ namespace {
 class CovarianceDriver {
  public:
   CovarianceDriver(const RunPlan& plan, const Trajectory& truth, FusionEngine& engine, bool error_budget,
-                   const CovarianceObserver& observer, CovarianceResult& result)
+                   BudgetThread budget_thread, const CovarianceObserver& observer, CovarianceResult& result)
       : plan_(plan), truth_(truth), engine_(engine), observer_(observer), result_(result) {
     if (plan.truth_model) {
       const TruthModelPlan& world = *plan.truth_model;
@@ -39,10 +39,10 @@ class CovarianceDriver {
       std::vector<std::string> sensor_labels;
       for (const MeasurementEntry& m : plan.scenario->scenario.measurements) sensor_labels.push_back(m.label);
       budget_.emplace(engine.initial_covariance_terms(), sensor_labels);
-      // On its own thread: the recursions of the 15-odd sources cost more than the filter.
-      budget_pipeline_.emplace(*budget_, [this](Eigen::Index row) {
-        record_budget(row, budget_->num_sources(), [&](std::size_t s) { return budget_->variance(s); });
-      });
+      // On its own thread the recursions of the 15-odd sources (costlier than the filter) run
+      // beside it; on the caller's, the pipeline is bypassed.
+      if (budget_thread == BudgetThread::own)
+        budget_pipeline_.emplace(*budget_, [this](Eigen::Index row) { record_budget_epoch(row); });
     }
     if (plan.scenario->scenario.fusion.rts_smoother) smoother_.emplace(engine.num_states(), false);
   }
@@ -60,7 +60,11 @@ class CovarianceDriver {
     return mid_reference_;
   }
   void propagated(std::size_t, const DiscreteDynamics& joint) {
-    if (budget_pipeline_) budget_pipeline_->propagate(joint);
+    if (budget_pipeline_) {
+      budget_pipeline_->propagate(joint);
+    } else if (budget_) {
+      budget_->propagate(joint);
+    }
     if (augmented_)
       augmented_->propagate(world_engine_->joint_dynamics(mid_reference_, t_from_s_, t_to_s_, by_source_), joint);
     if (smoother_) smoother_->predicted(joint.Phi, engine_.strategy().estimate(), engine_.strategy().covariance());
@@ -78,7 +82,11 @@ class CovarianceDriver {
     return &measurement_;
   }
   void updated(std::size_t i, const FusionEngine::Update& update) {
-    if (budget_pipeline_) budget_pipeline_->update(i, update.joint_model, update.result);
+    if (budget_pipeline_) {
+      budget_pipeline_->update(i, update.joint_model, update.result);
+    } else if (budget_) {
+      budget_->update(i, update.joint_model, update.result);
+    }
     if (!augmented_) return;
     const MeasurementModel* world =
         world_engine_->joint_model(i, measurement_, update_reference(event_), world_touched_[i]);
@@ -116,7 +124,11 @@ class CovarianceDriver {
       });
       return;
     }
-    if (budget_pipeline_) budget_pipeline_->epoch(row);
+    if (budget_pipeline_) {
+      budget_pipeline_->epoch(row);
+    } else if (budget_) {
+      record_budget_epoch(row);
+    }
   }
   // After the walk: the budget's thread done (its error, if any, rethrown here).
   void finish() {
@@ -136,6 +148,9 @@ class CovarianceDriver {
   FusionEngine& engine_;
   const CovarianceObserver& observer_;
   CovarianceResult& result_;
+  void record_budget_epoch(Eigen::Index row) {
+    record_budget(row, budget_->num_sources(), [&](std::size_t s) { return budget_->variance(s); });
+  }
   template <class Variance>
   void record_budget(Eigen::Index row, std::size_t sources, const Variance& variance) {
     if (result_.budget_variance.size() < sources) {
@@ -164,14 +179,14 @@ class CovarianceDriver {
 }  // namespace
 
 CovarianceResult run_covariance_analysis(const RunPlan& plan, const Trajectory& truth, bool error_budget,
-                                         const CovarianceObserver& observer) {
+                                         const CovarianceObserver& observer, BudgetThread budget_thread) {
   FusionEngine engine(plan.layout, plan.blocks, plan.processors, plan.scenario->clone_strategy());
   CovarianceResult result;
   result.state_names = plan.layout->state_names();
   result.t_s = plan.epoch_times_s;
   result.sigma.resize(static_cast<Eigen::Index>(plan.epoch_times_s.size()), plan.layout->num_states());
   result.horizontal = HorizontalCovariance::for_states(result.state_names, result.t_s.size());
-  CovarianceDriver driver(plan, truth, engine, error_budget, observer, result);
+  CovarianceDriver driver(plan, truth, engine, error_budget, budget_thread, observer, result);
   result.counts = walk_timeline(plan, engine, driver);
   driver.finish();
   result.final_covariance = driver.final_covariance();

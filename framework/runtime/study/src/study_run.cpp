@@ -163,7 +163,9 @@ class Runner {
       if (s.mode == Mode::monte_carlo) {
         run_monte_carlo_case(p, dir.has_value(), options, started, out);
       } else {
-        const CovarianceResult result = run_covariance_analysis(p.plan, *p.truth, s.error_budget);
+        // Cases run in parallel (threads, ranks): the budget stays on this case's thread.
+        const CovarianceResult result =
+            run_covariance_analysis(p.plan, *p.truth, s.error_budget, {}, BudgetThread::caller);
         for (const StudyMetric& m : study_.metrics) out.metrics.push_back(evaluate_metric(m, result, p.plan.span.file_t0_s));
         if (dir) write_covariance_outputs(p.plan, result, options, started);
       }

@@ -37,9 +37,15 @@ struct CovarianceResult {
 // Sees each epoch's time and the filter's covariance P (N x N) after the epoch's updates.
 using CovarianceObserver = std::function<void(double t_s, const Eigen::MatrixXd& P)>;
 
+// Where the error budget's per-source recursions run: on a thread of their own beside the
+// filter (a single run on an otherwise idle machine), or on the caller's (a study, which runs
+// its cases in parallel already). The numbers are the same.
+enum class BudgetThread { own, caller };
+
 // Runs the covariance analysis (no I/O). `error_budget` turns the per-source recursion on.
 CovarianceResult run_covariance_analysis(const RunPlan& plan, const Trajectory& truth, bool error_budget,
-                                         const CovarianceObserver& observer = {});
+                                         const CovarianceObserver& observer = {},
+                                         BudgetThread budget_thread = BudgetThread::own);
 // The same after plan_run(scenario, truth).
 CovarianceResult run_covariance_analysis(const ResolvedScenario& scenario, const Trajectory& truth,
                                          bool error_budget);
