@@ -100,6 +100,11 @@ void add_gaussian_noise(const Eigen::Ref<const Eigen::VectorXd>& sigma, Rng& rng
   for (Eigen::Index i = 0; i < sigma.size(); ++i) z[i] += sigma[i] * normal(rng);
 }
 
+void add_gaussian_noise(double sigma, Rng& rng, Eigen::Ref<Eigen::VectorXd> z) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (Eigen::Index i = 0; i < z.size(); ++i) z[i] += sigma * normal(rng);
+}
+
 void set_measurement(const MeasurementProcessor& processor, const Measurement& measurement,
                      const NavSolution& reference, const Eigen::VectorXd& x_touched, MeasurementModel& model) {
   if (measurement.z.size() == 0) {

@@ -39,8 +39,7 @@ class SatelliteProcessor : public MeasurementProcessor {
       out.z(i) = prn;
       out.z(m + i) = value(prn);
     }
-    auto values = out.z.tail(m);
-    add_gaussian_noise(Eigen::VectorXd::Constant(m, sigma_), rng, values);
+    add_gaussian_noise(sigma_, rng, out.z.tail(m));
     return true;
   }
   // The end of generate_model(): R = σ² I, and with a measurement z (its values) and

@@ -11,10 +11,9 @@ void PseudorangeProcessor::configure(const ConfigNode& config) {
 }
 
 void PseudorangeProcessor::ranges(const NavSolution& reference, const Eigen::Vector3d& d_ned, double bias_m,
-                                  double t_s, const PrnList& prns, Eigen::VectorXd& rho) const {
+                                  double t_s, const PrnList& prns, Eigen::Ref<Eigen::VectorXd> rho) const {
   const earth::Geodetic a = earth::offset_position(reference, d_ned);
   const Eigen::Vector3d r_a = ecef_position(a.lat_rad, a.lon_rad, a.alt_m);
-  rho.resize(prns.count);
   for (int i = 0; i < prns.count; ++i)
     rho(i) = (constellation_.satellite_by_prn(prns.prn[static_cast<std::size_t>(i)], t_s).r_ecef - r_a).norm() + bias_m;
 }
@@ -46,6 +45,7 @@ void PseudorangeProcessor::measurement_function(const NavSolution& reference, co
                                                 const Eigen::VectorXd& x, Eigen::VectorXd& h) const {
   const PrnList prns = model_prns(Measurement{}, reference);
   const Eigen::Vector3d d = -gather(x, ins_.pos) + exp_so3(gather(x, ins_.tilt)) * (reference.C_b_n * lever_arm_b_m_);
+  h.resize(prns.count);
   ranges(reference, d, x(clock_column(clock_.index)), reference.t_s, prns, h);
 }
 
@@ -53,7 +53,7 @@ bool PseudorangeProcessor::simulate(const NavSolution& truth, const Eigen::Vecto
                                     Measurement& out) const {
   const Eigen::Vector3d d = truth.C_b_n * lever_arm_b_m_;
   const double bias = true_touched(clock_column(clock_.index));
-  Eigen::VectorXd rho;
+  Eigen::Matrix<double, 1, 1> rho;  // fixed size: simulate() runs every epoch
   return simulate_rows(truth, rng, out, [&](int prn) {
     ranges(truth, d, bias, truth.t_s, single(prn), rho);
     return rho(0);

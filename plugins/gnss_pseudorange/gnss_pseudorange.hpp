@@ -20,9 +20,10 @@ class PseudorangeProcessor final : public SatelliteProcessor {
                 Measurement& out) const override;
 
  private:
-  // ρ for the PRNs of `prns` from the antenna at NED offset d from `reference`, plus bias.
+  // ρ for the PRNs of `prns` from the antenna at NED offset d from `reference`, plus bias
+  // (rho: prns.count entries, sized by the caller).
   void ranges(const NavSolution& reference, const Eigen::Vector3d& d_ned, double bias_m, double t_s,
-              const PrnList& prns, Eigen::VectorXd& rho) const;
+              const PrnList& prns, Eigen::Ref<Eigen::VectorXd> rho) const;
   Eigen::Vector3d lever_arm_b_m_ = Eigen::Vector3d::Zero();
 };
 

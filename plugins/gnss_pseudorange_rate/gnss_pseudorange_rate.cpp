@@ -13,11 +13,10 @@ void PseudorangeRateProcessor::configure(const ConfigNode& config) {
 
 void PseudorangeRateProcessor::range_rates(const NavSolution& reference, const Eigen::Vector3d& dp_ned,
                                            const Eigen::Vector3d& v_ned, double drift_m_s, const PrnList& prns,
-                                           Eigen::VectorXd& rate) const {
+                                           Eigen::Ref<Eigen::VectorXd> rate) const {
   const earth::Geodetic a = earth::offset_position(reference, dp_ned);
   const Eigen::Vector3d r_a = ecef_position(a.lat_rad, a.lon_rad, a.alt_m);
   const Eigen::Vector3d v_a = ned_to_ecef(a.lat_rad, a.lon_rad) * v_ned;
-  rate.resize(prns.count);
   for (int i = 0; i < prns.count; ++i) {
     const SatelliteState s = constellation_.satellite_by_prn(prns.prn[static_cast<std::size_t>(i)], reference.t_s);
     rate(i) = (s.r_ecef - r_a).normalized().dot(s.v_ecef - v_a) + drift_m_s;
@@ -60,6 +59,7 @@ bool PseudorangeRateProcessor::generate_model(const Measurement& measurement, co
 void PseudorangeRateProcessor::measurement_function(const NavSolution& reference, const Eigen::VectorXd&,
                                                     const Eigen::VectorXd& x, Eigen::VectorXd& h) const {
   const PrnList prns = model_prns(Measurement{}, reference);
+  h.resize(prns.count);
   range_rates(reference, -gather(x, ins_.pos), reference.v_ned - gather(x, ins_.vel), x(clock_column(drift_.index)),
               prns, h);
 }
@@ -67,7 +67,7 @@ void PseudorangeRateProcessor::measurement_function(const NavSolution& reference
 bool PseudorangeRateProcessor::simulate(const NavSolution& truth, const Eigen::VectorXd& true_touched, Rng& rng,
                                         Measurement& out) const {
   const double drift = true_touched(clock_column(drift_.index));
-  Eigen::VectorXd rate;
+  Eigen::Matrix<double, 1, 1> rate;  // fixed size: simulate() runs every epoch
   return simulate_rows(truth, rng, out, [&](int prn) {
     range_rates(truth, Eigen::Vector3d::Zero(), truth.v_ned, drift, single(prn), rate);
     return rate(0);

@@ -22,8 +22,9 @@ class PseudorangeRateProcessor final : public SatelliteProcessor {
                 Measurement& out) const override;
 
  private:
+  // ρ̇ for the PRNs of `prns` (rate: prns.count entries, sized by the caller).
   void range_rates(const NavSolution& reference, const Eigen::Vector3d& dp_ned, const Eigen::Vector3d& v_ned,
-                   double drift_m_s, const PrnList& prns, Eigen::VectorXd& rate) const;
+                   double drift_m_s, const PrnList& prns, Eigen::Ref<Eigen::VectorXd> rate) const;
   NamedState drift_;
 };
 

@@ -6,11 +6,14 @@
 // malloc, operator new too), so the plugins, the SDK library and the engine are all covered.
 #include "altitude.hpp"
 #include "body_velocity.hpp"
+#include "common.hpp"
 #include "ekf.hpp"
 #include "ukf.hpp"
 #include "fogm.hpp"
 #include "magnetic_anomaly.hpp"
 #include "map_support.hpp"
+#include "gnss_pseudorange.hpp"
+#include "gnss_pseudorange_rate.hpp"
 #include "pinson15_ned.hpp"
 #include "position.hpp"
 
@@ -151,6 +154,40 @@ TEST(HotPath, UkfEpochsAllocateNothingOnceWarm) {
   };
   EXPECT_EQ(warm_allocations(false, false, ukf()), 0);
   EXPECT_EQ(warm_allocations(false, true, ukf()), 0);
+}
+
+// The tightly coupled GNSS processors per epoch (simulate, then generate_model with that
+// measurement, as in Monte Carlo; and without one, as in covariance mode) while the visible
+// satellites stay the same: a change of their number resizes H, R and z, once.
+TEST(HotPath, GnssProcessorsAllocateNothingOnceWarm) {
+  namespace kit = pntfuse::testing;
+  const std::shared_ptr<const StateBlock> ins = kit::reference_inertial_block();
+  const std::vector<BlockInfo> blocks{kit::block_info(*ins, "pinson15_ned"),
+                                      {"clock", "clock", {"clock_bias", "clock_drift"}, false}};
+  const std::vector<std::shared_ptr<const MeasurementProcessor>> gnss{
+      kit::make_configured<gnss::PseudorangeProcessor>("sigma: 3\nclock_block: clock\nlever_arm_b: [1, 0.5, -0.2]",
+                                                        "gps", blocks),
+      kit::make_configured<gnss::PseudorangeRateProcessor>("sigma: 0.05\nclock_block: clock", "doppler", blocks)};
+  const NavSolution reference = conformance::flight_points()[0];
+  Eigen::VectorXd touched = Eigen::VectorXd::Zero(17);
+  touched(15) = 100.0;
+  Rng rng(5);
+  std::vector<Measurement> z(gnss.size());
+  std::vector<MeasurementModel> simulated(gnss.size()), covariance(gnss.size());
+  const Measurement none{reference.t_s, {}};
+  auto epoch = [&] {
+    for (std::size_t i = 0; i < gnss.size(); ++i) {
+      ASSERT_TRUE(gnss[i]->simulate(reference, touched, rng, z[i]));
+      ASSERT_TRUE(gnss[i]->generate_model(z[i], reference, touched, simulated[i]));
+      ASSERT_TRUE(gnss[i]->generate_model(none, reference, touched, covariance[i]));
+    }
+  };
+  for (int k = 0; k < 3; ++k) epoch();
+  EXPECT_EQ(allocations_in([&] {
+              for (int k = 0; k < 50; ++k) epoch();
+            }),
+            0);
+  EXPECT_GE(simulated[0].H.rows(), 4);
 }
 
 }  // namespace

@@ -62,6 +62,8 @@ PNTFUSE_SDK_API Eigen::Vector3d optional_vector3(const ConfigNode& config, const
 // z_i += σ_i n_i with independent n_i ~ N(0, 1), one per entry of sigma (z the same size).
 PNTFUSE_SDK_API void add_gaussian_noise(const Eigen::Ref<const Eigen::VectorXd>& sigma, Rng& rng,
                                         Eigen::Ref<Eigen::VectorXd> z);
+// The same with one σ for every entry (the same draws as a sigma vector of that constant).
+PNTFUSE_SDK_API void add_gaussian_noise(double sigma, Rng& rng, Eigen::Ref<Eigen::VectorXd> z);
 
 // Completes a model whose z is the measurement as received: with a measurement (not covariance
 // mode) z = measurement.z and h = processor.measurement_function(reference, x̂, x̂); without one,
