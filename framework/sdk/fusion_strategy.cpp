@@ -393,10 +393,6 @@ void require_product_shapes(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, 
                                 shape(out) + "; expected N x K, M x K and N x M");
 }
 
-// From this size on, where the matrices no longer fit the L1 cache, Eigen's cache-blocked
-// product (a size choice, not tuned: the typical 16-state run is far below it).
-constexpr Eigen::Index kBlockedProductFrom = 64;
-
 }  // namespace
 
 void product_transposed(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, Eigen::MatrixXd& out) {
@@ -411,20 +407,11 @@ void add_product_transposed(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, 
   accumulate_product_transposed(A, B, alpha, out);
 }
 
-// (Φ P)ᵀ = Pᵀ Φᵀ and Φ P Φᵀ = (Φ P) Φᵀ: both products go over the rows of Φ, skipping its zeros.
 void propagate_covariance(const Eigen::MatrixXd& Phi, const Eigen::MatrixXd& Qd,
                           const Eigen::MatrixXd& P, Eigen::MatrixXd& work, Eigen::MatrixXd& P_out) {
-  if (P.rows() >= kBlockedProductFrom) {
-    work.noalias() = Phi * P;
-    P_out = Qd;
-    P_out.noalias() += work * Phi.transpose();
-    return;
-  }
-  P_out = P.transpose();
-  product_transposed(P_out, Phi, work);
-  work.transposeInPlace();
+  work.noalias() = Phi * P;
   P_out = Qd;
-  add_product_transposed(work, Phi, 1.0, P_out);
+  P_out.noalias() += work * Phi.transpose();
 }
 
 void symmetrize(Eigen::MatrixXd& M) {
@@ -512,30 +499,8 @@ void joseph_update(const Eigen::MatrixXd& P, const Eigen::MatrixXd& H, const Eig
       S(r, c) = R(r, c) + v;
     }
   symmetrize(S);
-  // S = L Lᵀ: by hand for the few rows of a typical measurement (factor_innovation gives the
-  // error), by Eigen beyond kSubstitutionMax.
-  if (m > kSubstitutionMax) {
-    factor_innovation(S, w.llt);
-    solve_gain(w.llt, w.PHt, w.Kt, out.K);
-  } else {
-    w.L.setZero(m, m);
-    for (Eigen::Index j = 0; j < m; ++j) {
-      double d = S(j, j);
-      for (Eigen::Index k = 0; k < j; ++k) d -= w.L(j, k) * w.L(j, k);
-      if (!(d > 0.0) || !std::isfinite(d)) {
-        factor_innovation(S, w.llt);  // throws, naming the smallest eigenvalue
-        throw std::runtime_error("numerical breakdown: innovation covariance S = H P Hᵀ + R is not positive definite");
-      }
-      const double l_jj = std::sqrt(d);
-      w.L(j, j) = l_jj;
-      for (Eigen::Index i = j + 1; i < m; ++i) {
-        double v = S(i, j);
-        for (Eigen::Index k = 0; k < j; ++k) v -= w.L(i, k) * w.L(j, k);
-        w.L(i, j) = v / l_jj;
-      }
-    }
-    gain_by_substitution(w.L, w.PHt, out.K);
-  }
+  factor_innovation(S, w.llt);
+  solve_gain(w.llt, w.PHt, w.Kt, out.K);
   const Eigen::MatrixXd& K = out.K;
   // W = (I − K H) P = P − K (P Hᵀ)ᵀ, then W (I − K H)ᵀ + K R Kᵀ = W − (W Hᵀ − K R) Kᵀ. The second
   // step works on W, already small where the update collapsed P: its rounding is relative to W,

@@ -1,7 +1,6 @@
 // The Kalman algebra of kalman.hpp against plain Eigen expressions: the sparse column sweeps
-// (product_transposed, add_product_transposed, propagate_covariance on both sides of its size
-// switch), the gain by substitution against Eigen's LLT solve on both sides of its size switch,
-// joseph_update against the textbook Joseph form and on an indefinite S, and is_symmetric on
+// (product_transposed, add_product_transposed), propagate_covariance, the gain by substitution
+// against Eigen's LLT solve on both sides of its size switch, joseph_update against the textbook Joseph form and on an indefinite S, and is_symmetric on
 // non-finite input.
 #include <pntfuse/kalman.hpp>
 
@@ -61,7 +60,7 @@ TEST(KalmanAlgebra, ProductTransposedRejectsWrongShapesAndKeepsNaN) {
   EXPECT_TRUE(out.col(1).array().isNaN().all());
 }
 
-TEST(KalmanAlgebra, PropagateCovarianceEqualsEigenBelowAndAboveTheBlockedSize) {
+TEST(KalmanAlgebra, PropagateCovarianceEqualsTheProductForSparseAndNonSymmetricInput) {
   std::mt19937_64 rng(3);
   for (Eigen::Index n : {1, 9, 16, 42, 63, 64, 80}) {
     Eigen::MatrixXd Phi = random_sparse(n, n, 0.6, rng);
@@ -71,7 +70,7 @@ TEST(KalmanAlgebra, PropagateCovarianceEqualsEigenBelowAndAboveTheBlockedSize) {
     Eigen::MatrixXd work, P_out;
     pntfuse::propagate_covariance(Phi, Qd, P, work, P_out);
     EXPECT_LT(relative_error(P_out, Phi * P * Phi.transpose() + Qd), 1e-13) << n;
-    // Not symmetric P: still Φ P Φᵀ + Qd (the kernel transposes P, it does not assume symmetry).
+    // Not symmetric P: still Φ P Φᵀ + Qd.
     const Eigen::MatrixXd A = random_sparse(n, n, 0.0, rng);
     pntfuse::propagate_covariance(Phi, Qd, A, work, P_out);
     EXPECT_LT(relative_error(P_out, Phi * A * Phi.transpose() + Qd), 1e-13) << n;
@@ -97,7 +96,7 @@ TEST(KalmanAlgebra, GainBySubstitutionEqualsTheCholeskySolve) {
 
 TEST(KalmanAlgebra, JosephUpdateEqualsTheTextbookJosephForm) {
   std::mt19937_64 rng(7);
-  // m on both sides of the written-out Cholesky (<= 8 rows), sparse and dense H.
+  // m on both sides of the written-out substitution (<= 8 rows), sparse and dense H.
   for (Eigen::Index m : {1, 2, 3, 8, 9})
     for (double zeros : {0.0, 0.7}) {
       const Eigen::Index n = 16;

@@ -9,9 +9,7 @@
 
 namespace pntfuse {
 
-// P_out = Φ P Φᵀ + Qd (all N x N); `work` is scratch. The zero entries of Φ are skipped (the
-// Φ of an INS error model with bias and map states is about half zeros), so the cost is
-// 2 N · nnz(Φ) multiply-adds; from N = 64 on, Eigen's blocked product.
+// P_out = Φ P Φᵀ + Qd (all N x N); `work` is scratch.
 PNTFUSE_SDK_API void propagate_covariance(const Eigen::MatrixXd& Phi, const Eigen::MatrixXd& Qd,
                                           const Eigen::MatrixXd& P, Eigen::MatrixXd& work,
                                           Eigen::MatrixXd& P_out);
@@ -46,15 +44,15 @@ PNTFUSE_SDK_API void solve_gain(const Eigen::LLT<Eigen::MatrixXd>& llt, const Ei
 // Scratch of joseph_update, reused across calls (same sizes allocate nothing).
 struct JosephWorkspace {
   Eigen::MatrixXd PHt, WHt;         // N x m
-  Eigen::MatrixXd L;                // m x m Cholesky factor of S (m <= 8)
-  Eigen::LLT<Eigen::MatrixXd> llt;  // m > 8, and the error path (S not positive definite)
-  Eigen::MatrixXd Kt;               // m x N, m > 8
+  Eigen::LLT<Eigen::MatrixXd> llt;  // Cholesky factor of S
+  Eigen::MatrixXd Kt;               // m x N, solve_gain's scratch for m > 8
 };
 
 // The covariance step of a Kalman update in Joseph form, valid for any gain:
 //   S = H P Hᵀ + R (symmetrized),  K = P Hᵀ S⁻¹,  P_out = (I − K H) P (I − K H)ᵀ + K R Kᵀ,
 // evaluated through the rank-m structure of K H: W = P − K (P Hᵀ)ᵀ, P_out = W − (W Hᵀ − K R) Kᵀ
-// (4 m N² + O(m² N) multiply-adds, H's zeros skipped). P symmetric N x N, H m x N, R m x m
+// (4 m N² + O(m² N) multiply-adds, H's zeros skipped); S factored by factor_innovation, K by
+// solve_gain. P symmetric N x N, H m x N, R m x m
 // symmetric; out.S and out.K are set. Throws like factor_innovation when S is not positive
 // definite or not finite.
 PNTFUSE_SDK_API void joseph_update(const Eigen::MatrixXd& P, const Eigen::MatrixXd& H, const Eigen::MatrixXd& R,
