@@ -2,10 +2,12 @@
 # Installs pntfuse's build and test dependencies from Debian's packages.
 # Idempotent: returns at once when everything is already present.
 set -euo pipefail
+# libfreetype-dev, fonts-dejavu-core: the figures' text (the font is assembled into the report
+# library); zlib1g-dev: the tests' independent PNG decoder.
 # help2man: the man page (optional for a build, installed so CI builds and installs it).
 # python3-*, pybind11-dev: the pntfuse Python package, the python plugin and their tests (docs/python.md).
 packages=(cmake g++ make libeigen3-dev libyaml-cpp-dev libboost-dev libspdlog-dev libgtest-dev
-          libbenchmark-dev gnuplot-nox help2man
+          libbenchmark-dev libfreetype-dev fonts-dejavu-core zlib1g-dev help2man
           python3-dev pybind11-dev python3-numpy python3-pytest python3-pandas python3-yaml)
 # The browser of the report test (ReportBrowser, ≈100 MB) only for the tests: PNTFUSE_BROWSER=1.
 if [ "${PNTFUSE_BROWSER:-0}" = 1 ]; then packages+=(chromium); fi

@@ -15,7 +15,7 @@ runtime::PlotOptions plot_options(const ParsedArgs& args);  // throws UsageError
 extern const char* const kPlotOptionHelp;
 
 // Runs `draw`; a ReportInputError becomes one "error:" line and exit code 2 (bad input);
-// GnuplotMissing and PlotError propagate to main (exit 1).
+// PlotError propagates to main (exit 1).
 template <class F>
 int report_exit_code(F&& draw) {
   try {

@@ -3,8 +3,8 @@
 // the scenario in-process (default: the shipped configs/ottawa_magnav_lidar.yaml, covariance
 // mode, its error budget on, plots off: `output.plots=false`), then times plot_run on its
 // output directory with the default PlotOptions (what `pntfuse run` draws). Prints the median
-// wall and CPU times (CPU of the plots includes the gnuplot processes), plots / analysis (with
-// the budget as configured, and alone: budget off, issue 10's reference), and the machine
+// wall and CPU times, plots / analysis (with the budget as configured, and alone: budget off,
+// issue 10's reference), and the machine
 // (cores, load average), which matters: the wall times are for a shared machine.
 #include "../common/bench_machine.hpp"
 
@@ -40,7 +40,7 @@ double seconds(const timeval& tv) {
   return static_cast<double>(tv.tv_sec) + 1e-6 * static_cast<double>(tv.tv_usec);
 }
 
-// CPU time (user + system) of this process and of its waited-for children (gnuplot).
+// CPU time (user + system) of this process and of its waited-for children.
 double cpu_seconds() {
   rusage self{}, children{};
   ::getrusage(RUSAGE_SELF, &self);
@@ -79,10 +79,6 @@ int main(int argc, char** argv) {
     } else {
       scenario_file = a;
     }
-  }
-  if (!runtime::find_gnuplot()) {
-    std::fprintf(stderr, "bench_report: gnuplot not found; install gnuplot-nox\n");
-    return 1;
   }
   const std::filesystem::path out = std::filesystem::temp_directory_path() /
                                     ("pntfuse-bench-report-" + std::to_string(::getpid()));
@@ -132,7 +128,7 @@ int main(int argc, char** argv) {
   std::printf("analysis (error budget on, plots off): %.3f s wall, %.3f s CPU\n", a,
               median(run_cpu));
   std::printf("plots + report.html (%zu figures, plot_run): %.3f s wall, %.3f s CPU "
-              "(ours + gnuplot)\n", figures, p, median(plot_cpu));
+              "\n", figures, p, median(plot_cpu));
   std::printf("plots / analysis: %.2f (wall), %.2f (CPU); analysis + plots: %.3f s wall\n",
               p / a, median(plot_cpu) / median(run_cpu), median(total_wall));
   std::printf("analysis alone (error budget off, plots off): %.3f s wall, %.3f s CPU; plots / "

@@ -344,8 +344,10 @@ TEST(Cli, RunWritesOutputsAtomically) {
   EXPECT_TRUE(fs::exists(dir.path() / "out" / "cli" / "covariance.csv"));
 }
 
-// A run fails after writing all its outputs (here: its figures, gnuplot exits 3): the previous
-// result stays whole and nothing of the new one appears.
+// A run fails after writing all its outputs (here: its figures, refused by the file system as a
+// full disk would: a file size limit above every CSV and below a figure's size, with SIGXFSZ
+// ignored so that write(2) fails with EFBIG): the previous result stays whole and nothing of the
+// new one appears.
 TEST(Cli, ALateFailureLeavesThePreviousResultWhole) {
   pntfuse::test::TempDir dir;
   dir.write("truth.csv", pntfuse::test::stationary_truth_csv());
@@ -353,13 +355,15 @@ TEST(Cli, ALateFailureLeavesThePreviousResultWhole) {
   const auto first = run_command(kBinary, "run -q s.yaml -o results --set name=first --set output.plots=false", dir.path());
   ASSERT_EQ(first.exit_code, 0) << first.err;
   const std::string summary = pntfuse::test::read_text(dir.path() / "results" / "summary.json");
-  fs::create_directory(dir.path() / "bin");
-  dir.write("bin/gnuplot", "#!/bin/sh\necho 'gnuplot broke' >&2\nexit 3\n");
-  fs::permissions(dir.path() / "bin" / "gnuplot", fs::perms::owner_all);
+  std::uintmax_t largest_csv = 0;
+  for (const auto& entry : fs::directory_iterator(dir.path() / "results"))
+    largest_csv = std::max(largest_csv, fs::file_size(entry.path()));
+  const std::string limit = std::to_string(largest_csv + 4096);
   const auto late = run_command(kBinary, "run -q s.yaml -o results --set name=second --set measurements[0].sigma=0.1",
-                                dir.path(), "PATH=\"$PWD/bin:$PATH\"");
+                                dir.path(), "trap '' XFSZ; prlimit --fsize=" + limit);
   EXPECT_EQ(late.exit_code, 1) << late.err;
-  EXPECT_NE(late.err.find("gnuplot broke"), std::string::npos) << late.err;
+  EXPECT_NE(late.err.find("figure '"), std::string::npos) << late.err;
+  EXPECT_NE(late.err.find("File too large"), std::string::npos) << late.err;
   EXPECT_EQ(pntfuse::test::read_text(dir.path() / "results" / "summary.json"), summary);
   std::set<std::string> entries;
   for (const auto& entry : fs::directory_iterator(dir.path() / "results")) entries.insert(entry.path().filename());

@@ -1,8 +1,11 @@
 #include "fixtures.hpp"
 
 #include <unistd.h>
+#include <zlib.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -182,25 +185,107 @@ void write_run(const fs::path& dir, const FixtureOptions& o) {
   write_text(dir / "summary.json", json.str());
 }
 
+namespace {
+
+std::uint32_t be32(const std::string& b, std::size_t at) {
+  const auto* p = reinterpret_cast<const unsigned char*>(b.data() + at);
+  return std::uint32_t(p[0]) << 24 | std::uint32_t(p[1]) << 16 | std::uint32_t(p[2]) << 8 |
+         std::uint32_t(p[3]);
+}
+
+}  // namespace
+
+std::uint32_t PngImage::at(std::uint32_t x, std::uint32_t y) const {
+  const std::uint8_t* p = &rgb[(static_cast<std::size_t>(y) * width + x) * 3];
+  return std::uint32_t(p[0]) << 16 | std::uint32_t(p[1]) << 8 | std::uint32_t(p[2]);
+}
+
+PngImage decode_png(const std::string& b) {
+  PngImage image;
+  if (b.size() < 8 || b.compare(0, 8, std::string("\x89PNG\r\n\x1a\n", 8)) != 0) {
+    image.error = "no PNG signature";
+    return image;
+  }
+  std::string idat;
+  bool end = false;
+  for (std::size_t pos = 8; !end; ) {
+    if (pos + 12 > b.size()) {
+      image.error = "truncated before IEND";
+      return image;
+    }
+    const std::uint32_t length = be32(b, pos);
+    if (pos + 12 + length > b.size()) {
+      image.error = "truncated chunk";
+      return image;
+    }
+    const std::string type = b.substr(pos + 4, 4);
+    const auto crc = crc32(0L, reinterpret_cast<const Bytef*>(b.data() + pos + 4), length + 4);
+    if (crc != be32(b, pos + 8 + length)) {
+      image.error = "bad CRC of " + type;
+      return image;
+    }
+    if (type == "IHDR") {
+      image.width = be32(b, pos + 8);
+      image.height = be32(b, pos + 12);
+      if (b.compare(pos + 16, 5, std::string("\x08\x02\x00\x00\x00", 5)) != 0) {
+        image.error = "not 8-bit RGB without interlace";
+        return image;
+      }
+    } else if (type == "IDAT") {
+      idat += b.substr(pos + 8, length);
+    } else if (type == "IEND") {
+      end = true;
+    }
+    pos += 12 + length;
+  }
+  const std::size_t stride = 3 * static_cast<std::size_t>(image.width);
+  std::vector<std::uint8_t> raw((stride + 1) * image.height);
+  uLongf raw_size = static_cast<uLongf>(raw.size());
+  if (uncompress(raw.data(), &raw_size, reinterpret_cast<const Bytef*>(idat.data()),
+                 static_cast<uLong>(idat.size())) != Z_OK || raw_size != raw.size()) {
+    image.error = "IDAT does not inflate to the image's size";
+    return image;
+  }
+  image.rgb.assign(stride * image.height, 0);
+  for (std::size_t r = 0; r < image.height; ++r) {
+    const std::uint8_t filter = raw[r * (stride + 1)];
+    const std::uint8_t* in = &raw[r * (stride + 1) + 1];
+    std::uint8_t* out = &image.rgb[r * stride];
+    const std::uint8_t* up = r > 0 ? out - stride : nullptr;
+    if (filter > 4) {
+      image.error = "filter type " + std::to_string(filter) + " in row " + std::to_string(r);
+      return image;
+    }
+    for (std::size_t k = 0; k < stride; ++k) {
+      const int a = k >= 3 ? out[k - 3] : 0, u = up ? up[k] : 0, c = (up && k >= 3) ? up[k - 3] : 0;
+      int predicted = 0;
+      if (filter == 1) predicted = a;
+      else if (filter == 2) predicted = u;
+      else if (filter == 3) predicted = (a + u) / 2;
+      else if (filter == 4) {
+        const int p = a + u - c, pa = std::abs(p - a), pb = std::abs(p - u), pc = std::abs(p - c);
+        predicted = pa <= pb && pa <= pc ? a : pb <= pc ? u : c;
+      }
+      out[k] = static_cast<std::uint8_t>(in[k] + predicted);
+    }
+  }
+  return image;
+}
+
 PngInfo png_info(const fs::path& file) {
   PngInfo info;
   const std::string b = read_text(file);
   static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   if (b.size() < 33) return info;
   info.signature_ok = std::equal(sig, sig + 8, reinterpret_cast<const unsigned char*>(b.data()));
-  auto be32 = [&](std::size_t at) {
-    const auto* p = reinterpret_cast<const unsigned char*>(b.data() + at);
-    return std::uint32_t(p[0]) << 24 | std::uint32_t(p[1]) << 16 | std::uint32_t(p[2]) << 8 |
-           std::uint32_t(p[3]);
-  };
   std::size_t pos = 8;
   while (pos + 8 <= b.size()) {
-    const std::uint32_t len = be32(pos);
+    const std::uint32_t len = be32(b, pos);
     const std::string type = b.substr(pos + 4, 4);
     if (pos + 12 + len > b.size()) break;
     if (type == "IHDR" && len >= 8) {
-      info.width = be32(pos + 8);
-      info.height = be32(pos + 12);
+      info.width = be32(b, pos + 8);
+      info.height = be32(b, pos + 12);
     } else if (type == "IDAT") {
       info.idat_bytes += len;
     } else if (type == "IEND") {
@@ -208,6 +293,13 @@ PngInfo png_info(const fs::path& file) {
       break;
     }
     pos += 12 + len;
+  }
+  const PngImage image = decode_png(b);
+  if (image.error.empty() && !image.rgb.empty()) {
+    std::size_t inked = 0;
+    for (std::size_t i = 0; i < image.rgb.size(); i += 3)
+      inked += image.rgb[i] != 255 || image.rgb[i + 1] != 255 || image.rgb[i + 2] != 255;
+    info.ink = static_cast<double>(inked) / static_cast<double>(image.rgb.size() / 3);
   }
   return info;
 }

@@ -46,11 +46,22 @@ void write_run(const fs::path& dir, const FixtureOptions& options);
 void write_text(const fs::path& file, const std::string& text);
 std::string read_text(const fs::path& file);
 
+// An 8-bit RGB PNG decoded by code of its own: chunk CRCs checked with zlib's crc32, IDAT
+// inflated by zlib, any of the five filters undone (RFC 2083) — independent of the encoder.
+struct PngImage {
+  std::string error;  // empty when decoded
+  std::uint32_t width = 0, height = 0;
+  std::vector<std::uint8_t> rgb;  // row-major, 3 bytes per pixel
+  std::uint32_t at(std::uint32_t x, std::uint32_t y) const;  // 0xRRGGBB
+};
+PngImage decode_png(const std::string& bytes);
+
 struct PngInfo {
   bool signature_ok = false;
   std::uint32_t width = 0, height = 0;
   std::size_t idat_bytes = 0;
   bool iend = false;
+  double ink = 0.0;  // share of the pixels that are not white (0 when it does not decode)
 };
 PngInfo png_info(const fs::path& file);
 

@@ -38,8 +38,6 @@ const std::string kPntfuse;
 const fs::path kSourceDir;
 #endif
 
-#define REQUIRE_GNUPLOT() \
-  if (!find_gnuplot()) GTEST_SKIP() << "gnuplot not installed (apt-get install gnuplot-nox)"
 #define REQUIRE_CLI() \
   if (kPntfuse.empty()) GTEST_SKIP() << "the pntfuse host is not part of this build"
 
@@ -48,7 +46,6 @@ const fs::path kSourceDir;
 // The size of the Ottawa run in Monte Carlo mode. How fast it is drawn is measured by
 // bench/report (bench_report), not asserted here.
 TEST(ReportLarge, ThreeHourMonteCarloRunDrawsEveryFigureAndTheReport) {
-  REQUIRE_GNUPLOT();
   TempDir tmp;
   FixtureOptions o;
   o.rows = 10801;  // 3 h at 1 s
@@ -75,7 +72,6 @@ TEST(ReportLarge, ThreeHourMonteCarloRunDrawsEveryFigureAndTheReport) {
 
 TEST(ReportCli, PlotAndCompareExitCodes) {
   REQUIRE_CLI();
-  REQUIRE_GNUPLOT();
   TempDir nav, tac, other, out, scratch;
   FixtureOptions o;
   o.name = "nav-grade";
@@ -96,10 +92,12 @@ TEST(ReportCli, PlotAndCompareExitCodes) {
   EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
   EXPECT_NE(r.err.find("not a directory"), std::string::npos) << r.err;
 
-  r = shell("PATH=/nonexistent " + kPntfuse + " plot '" + nav.path().string() + "'",
+  // The figures are drawn in-process: no program on PATH is needed.
+  fs::remove_all(nav.path() / "plots");
+  r = shell("PATH=/nonexistent " + kPntfuse + " plot '" + nav.path().string() + "' -q",
             scratch.path());
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_EQ(r.err, "error: gnuplot not found; install gnuplot-nox\n");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(nav.path() / "plots/ins_pos.png"));
 
   r = shell(kPntfuse + " compare '" + nav.path().string() + "' '" + tac.path().string() +
                 "' -o '" + out.path().string() + "' -q",
@@ -132,19 +130,18 @@ TEST(ReportCli, PlotAndCompareExitCodes) {
 }
 
 // Real runs (thesis Figure 9: navigation- vs tactical-grade IMU alone on the figure-eight):
-// `pntfuse run` draws the figures itself, `output.plots=false` and a missing gnuplot draw none
-// (the latter with one warning), and the report's key numbers agree with summary.json, which
-// the run modes compute independently of the CSV this library reads.
+// `pntfuse run` draws the figures itself (with nothing on PATH too), `output.plots=false` draws
+// none, and the report's key numbers agree with summary.json, which the run modes compute
+// independently of the CSV this library reads.
 TEST(ReportCli, RealRunsNavGradeVersusTactical) {
   REQUIRE_CLI();
-  REQUIRE_GNUPLOT();
   const fs::path configs = kSourceDir / "configs";
   const fs::path plugins = fs::path(kPntfuse).parent_path().parent_path() / "lib/pntfuse/plugins";
   if (!fs::exists(plugins / "pinson15_ned.so") || !fs::exists(plugins / "ekf.so"))
     GTEST_SKIP() << "pinson15_ned/ekf plugins not built";
   TempDir out, scratch;
   const fs::path nav = out.path() / "nav", tac = out.path() / "tac", off = out.path() / "off",
-                 nognu = out.path() / "nognu", cmp = out.path() / "cmp";
+                 bare = out.path() / "bare", cmp = out.path() / "cmp";
   Result r = shell(kPntfuse + " run '" + (configs / "figure8_imu_only_hg9900.yaml").string() +
                        "' -o '" + nav.string() + "'",
                    scratch.path());
@@ -169,14 +166,13 @@ TEST(ReportCli, RealRunsNavGradeVersusTactical) {
   EXPECT_FALSE(fs::exists(off / "plots"));
   EXPECT_FALSE(fs::exists(off / "report.html"));
   r = shell("PATH=/nonexistent " + kPntfuse + " run '" +
-                (configs / "figure8_imu_only_hg9900.yaml").string() + "' -o '" + nognu.string() +
+                (configs / "figure8_imu_only_hg9900.yaml").string() + "' -o '" + bare.string() +
                 "'",
             scratch.path());
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("plots skipped: gnuplot not found; install gnuplot-nox\n"),
-            std::string::npos) << r.err;
-  EXPECT_TRUE(fs::exists(nognu / "summary.json"));
-  EXPECT_FALSE(fs::exists(nognu / "plots"));
+  EXPECT_EQ(r.err.find("warn"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(bare / "summary.json"));
+  EXPECT_TRUE(fs::exists(bare / "plots/ins_pos.png"));
 
   // Key numbers: 3 x final 1-sigma of summary.json, printed with 4 significant digits.
   const std::string summary = read_text(nav / "summary.json");
@@ -215,10 +211,11 @@ std::pair<unsigned, unsigned> png_size(const std::string& png) {
 // Debian's chromium, installed by the test setup (PNTFUSE_BROWSER=1 bash cmake/setup-deps.sh, as
 // cmake/run-tests.sh does); skipped where it is missing.
 TEST(ReportBrowser, HeadlessChromiumOpensReportWithoutErrors) {
-  REQUIRE_GNUPLOT();
   std::string browser;
-  for (const char* name : {"chromium", "chromium-browser", "google-chrome"})
-    if (find_gnuplot(name)) browser = find_gnuplot(name)->string();  // any program on PATH
+  for (const char* name : {"chromium", "chromium-browser", "google-chrome"}) {
+    const Result which = shell(std::string("command -v ") + name, ".");
+    if (which.exit_code == 0 && browser.empty()) browser = which.out.substr(0, which.out.find('\n'));
+  }
   if (browser.empty()) GTEST_SKIP() << "no chromium on PATH (apt-get install chromium)";
   TempDir run, profile, scratch;
   write_run(run.path(), FixtureOptions{});

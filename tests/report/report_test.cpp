@@ -1,7 +1,8 @@
 // Unit tests of the report library: CSV/JSON input, the min/max envelope, units, the figure model
-// (numbers checked against the fixture's closed-form sigmas), the files gnuplot writes (PNG
-// header/size, well-formed SVG with the requested size and the expected labels), the HTML
-// report (self-contained), compare, and the gnuplot-missing / gnuplot-failure paths.
+// (numbers checked against the fixture's closed-form sigmas), the renderer (PNG decoded by an
+// independent inflater, pixels of the raster primitives, tics and labels of the SVG), the files
+// drawn (PNG header/size, well-formed SVG with the requested size and the expected labels), the
+// HTML report (self-contained), compare, and the failure paths.
 #include "fixtures.hpp"
 #include "internal.hpp"
 
@@ -37,9 +38,6 @@ struct CapturingLogger : pntfuse::Logger {
   }
 };
 
-#define REQUIRE_GNUPLOT() \
-  if (!find_gnuplot()) GTEST_SKIP() << "gnuplot not installed (apt-get install gnuplot-nox)"
-
 template <class F>
 std::string error_of(F&& f) {
   try {
@@ -61,7 +59,7 @@ std::vector<std::string> leftovers(const fs::path& dir) {
 // Numbers written as <text> in an SVG (tick labels among them).
 std::vector<double> svg_numbers(const std::string& svg) {
   std::vector<double> out;
-  static const std::regex re(R"(<text>\s*(-?[0-9.]+(?:e[-+]?[0-9]+)?)\s*</text>)");
+  static const std::regex re(R"(<text[^>]*>\s*(-?[0-9.]+(?:e[-+]?[0-9]+)?)\s*</text>)");
   for (auto it = std::sregex_iterator(svg.begin(), svg.end(), re); it != std::sregex_iterator();
        ++it)
     out.push_back(std::stod((*it)[1]));
@@ -285,7 +283,7 @@ TEST(ReportHelpers, EnvelopeKeepsEverySingleSamplePeakAndTroughInTimeOrder) {
   const std::vector<double> hi{5, 6, 9, 6, 5, 6, 5, 6}, lo{0, 1, 0, 1, -3, 1, 0, 1};
   const auto band = envelope_indices(x, {&hi, &lo}, 0.0, 8.0, 1);
   EXPECT_EQ(band, (std::vector<std::size_t>{0, 1, 2, 4}));
-  // NaN points are not extremes (gnuplot skips them); a column of NaN only keeps nothing.
+  // NaN points are not extremes (a line skips them); a column of NaN only keeps nothing.
   y = {NAN, 2, NAN, 1, NAN, NAN, NAN, NAN};
   envelope_min_max(x, y, 0.0, 8.0, 2, xo, yo);
   EXPECT_EQ(xo, (std::vector<double>{1, 3}));
@@ -390,7 +388,7 @@ TEST(ReportFigures, LongSeriesAreDecimatedAndTimeInHours) {
 }
 
 // Every kind of figure draws the envelope: a peak or trough of one sample out of 20001 reaches
-// gnuplot at its own time in ±3σ (covariance, compare), the Monte Carlo lines (grey runs, mean,
+// the renderer at its own time in ±3σ (covariance, compare), the Monte Carlo lines (grey runs, mean,
 // mean ± 3 std, filter ±3σ) and the error budget's stacked shares.
 TEST(ReportFigures, SingleSampleSpikesReachEveryFigure) {
   const std::size_t n = 20001;  // 20000 s: time axis in min
@@ -594,7 +592,7 @@ TEST(ReportFigures, StudyHeatmapCellsOnTheGridWithHolesAndFailures) {
   EXPECT_EQ(z[0], 10.0);
   EXPECT_EQ(z[3], 11.0);
   EXPECT_TRUE(std::isnan(z[4]) && std::isnan(z[5]));
-  EXPECT_TRUE(p.nan_is_hole);
+  EXPECT_EQ(p.lines[0].style.kind, Style::Kind::image);
   EXPECT_EQ(p.lines[1].x, (std::vector<double>{2}));  // the failing case with a value
   EXPECT_EQ(p.xtics.back().second, "10");
   EXPECT_EQ(figs.size(), 3u);  // with m vs a and m vs b; no bars without a sensors key
@@ -632,10 +630,9 @@ TEST(ReportFigures, StudyBarsPerPairingOnALogAxisWhenFarApart) {
   EXPECT_GT(p.yrange->second, 1846.0);
 }
 
-// ---------------------------------------------------------------- files drawn by gnuplot
+// ---------------------------------------------------------------- files drawn
 
 TEST(ReportPlot, DerivedQuantityFiguresAreDrawnAndInTheReport) {
-  REQUIRE_GNUPLOT();
   TempDir tmp;
   FixtureOptions o;
   write_run(tmp.path(), o);
@@ -653,13 +650,12 @@ TEST(ReportPlot, DerivedQuantityFiguresAreDrawnAndInTheReport) {
     EXPECT_TRUE(png.signature_ok && png.iend) << f;
     EXPECT_EQ(png.width, 900u) << f;
     EXPECT_EQ(png.height, 700u) << f;
-    EXPECT_GT(png.idat_bytes, 10000u) << f;  // an empty 900x700 frame compresses to ~5 kB
+    EXPECT_GT(png.ink, 0.05) << f;  // axes, labels and the ±3σ lines
     EXPECT_NE(html.find("<figure id=\"" + std::string(name) + "\"><img alt=\""), std::string::npos) << name;
   }
 }
 
 TEST(ReportPlot, PngFiguresHaveRequestedSizeAndContent) {
-  REQUIRE_GNUPLOT();
   TempDir tmp;
   FixtureOptions o;
   write_run(tmp.path(), o);
@@ -677,7 +673,7 @@ TEST(ReportPlot, PngFiguresHaveRequestedSizeAndContent) {
     EXPECT_TRUE(png.iend) << f;
     EXPECT_EQ(png.width, 900u) << f;
     EXPECT_EQ(png.height, 700u) << f;
-    EXPECT_GT(png.idat_bytes, 20000u) << f;  // an empty 900x700 frame compresses to ~5 kB
+    EXPECT_GT(png.ink, 0.05) << f;  // axes, labels, the ±3σ lines and the outage shades
   }
   EXPECT_TRUE(leftovers(tmp.path()).empty());
   EXPECT_TRUE(log.at(pntfuse::LogLevel::warn).empty()) << log.at(pntfuse::LogLevel::warn).front();
@@ -686,7 +682,6 @@ TEST(ReportPlot, PngFiguresHaveRequestedSizeAndContent) {
 }
 
 TEST(ReportPlot, DifferentInputsGiveDifferentImagesSameInputsTheSame) {
-  REQUIRE_GNUPLOT();
   TempDir a, b, c;
   FixtureOptions o;
   write_run(a.path(), o);
@@ -708,7 +703,6 @@ TEST(ReportPlot, DifferentInputsGiveDifferentImagesSameInputsTheSame) {
 }
 
 TEST(ReportPlot, SvgFiguresAreWellFormedWithSizeUnitsAndOutages) {
-  REQUIRE_GNUPLOT();
   TempDir tmp;
   FixtureOptions o;
   write_run(tmp.path(), o);
@@ -754,7 +748,6 @@ TEST(ReportPlot, SvgFiguresAreWellFormedWithSizeUnitsAndOutages) {
 }
 
 TEST(ReportPlot, MonteCarloSvgHasGreyRunsAndBothEnvelopes) {
-  REQUIRE_GNUPLOT();
   TempDir tmp;
   FixtureOptions o;
   o.monte_carlo = true;
@@ -765,7 +758,7 @@ TEST(ReportPlot, MonteCarloSvgHasGreyRunsAndBothEnvelopes) {
   const PlotResult r = plot_run(tmp.path(), opt);
   EXPECT_EQ(r.figures.size(), 6u + 2u);
   const std::string svg = read_text(tmp.path() / "plots/ins_vel.svg");
-  EXPECT_NE(svg.find("stroke='rgb(168, 168, 168)'"), std::string::npos);  // grey runs
+  EXPECT_NE(svg.find("stroke=\"#a8a8a8\""), std::string::npos);  // grey runs
   EXPECT_NE(svg.find("runs (5 of 5 stored)"), std::string::npos);
   EXPECT_NE(svg.find("ensemble mean ±3σ"), std::string::npos);
   EXPECT_NE(svg.find("filter ±3σ"), std::string::npos);
@@ -779,7 +772,6 @@ TEST(ReportPlot, MonteCarloSvgHasGreyRunsAndBothEnvelopes) {
 }
 
 TEST(ReportHtml, SelfContainedWithSummaryAndKeyNumbers) {
-  REQUIRE_GNUPLOT();
   TempDir tmp;
   FixtureOptions o;
   write_run(tmp.path(), o);
@@ -830,32 +822,9 @@ TEST(ReportHtml, SelfContainedWithSummaryAndKeyNumbers) {
   EXPECT_NE(html.find(buf), std::string::npos) << buf;
 }
 
-// ---------------------------------------------------------------- gnuplot absent or failing
+// ---------------------------------------------------------------- disabled or failing
 
-TEST(ReportGnuplot, MissingIsOneWarningForRunAndAnErrorForPlot) {
-  TempDir tmp;
-  write_run(tmp.path(), FixtureOptions{});
-  PlotOptions opt;
-  opt.gnuplot = "/nonexistent/gnuplot";
-  try {
-    plot_run(tmp.path(), opt);
-    FAIL() << "no GnuplotMissing";
-  } catch (const GnuplotMissing& e) {
-    EXPECT_STREQ(e.what(), "gnuplot not found; install gnuplot-nox");
-  }
-  CapturingLogger log;
-  EXPECT_FALSE(plot_run_if_enabled(tmp.path(), opt, log).has_value());
-  EXPECT_EQ(log.messages.size(), 1u);
-  EXPECT_EQ(log.at(pntfuse::LogLevel::warn),
-            std::vector<std::string>{"plots skipped: gnuplot not found; install gnuplot-nox"});
-  EXPECT_FALSE(fs::exists(tmp.path() / "plots"));
-  EXPECT_FALSE(fs::exists(tmp.path() / "report.html"));
-  opt.gnuplot = "gnuplot-not-on-any-path-xyz";
-  EXPECT_FALSE(find_gnuplot(opt.gnuplot).has_value());
-  EXPECT_THROW(plot_run(tmp.path(), opt), GnuplotMissing);
-}
-
-TEST(ReportGnuplot, DisabledDrawsNothing) {
+TEST(ReportPlot, DisabledDrawsNothing) {
   TempDir tmp;
   write_run(tmp.path(), FixtureOptions{});
   PlotOptions opt;
@@ -866,40 +835,43 @@ TEST(ReportGnuplot, DisabledDrawsNothing) {
   EXPECT_FALSE(fs::exists(tmp.path() / "plots"));
 }
 
-TEST(ReportGnuplot, FailureIsReportedWithStderrAndLeavesNoFile) {
-  TempDir tmp, bin;
+// A figure that cannot be written (a directory stands where its file goes) is named; the others
+// are drawn, nothing half-written is left, and no report refers to the missing figure.
+TEST(ReportPlot, AFigureThatCannotBeWrittenIsNamedAndLeavesNoPartialFile) {
+  TempDir tmp;
   write_run(tmp.path(), FixtureOptions{});
-  const fs::path fake = bin.path() / "gnuplot";
-  // Writes half a file where gnuplot would (set output '...'), then fails like gnuplot does.
-  write_text(fake,
-             "#!/bin/sh\nout=$(sed -n \"s/^set output '\\(.*\\)'$/\\1/p\" \"$1\")\n"
-             "printf 'half' > \"$out\"\necho \"\\\"$1\\\" line 7: undefined variable: boom\" >&2\n"
-             "exit 1\n");
-  fs::permissions(fake, fs::perms::owner_all);
-  PlotOptions opt;
-  opt.gnuplot = fake.string();
+  fs::create_directories(tmp.path() / "plots/ins_vel.png/occupied");
   try {
-    plot_run(tmp.path(), opt);
+    plot_run(tmp.path(), PlotOptions{});
     FAIL() << "no PlotError";
   } catch (const PlotError& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("gnuplot failed on figure 'ins_pos' (exit status 1)"), std::string::npos) << m;
-    EXPECT_NE(m.find("undefined variable: boom"), std::string::npos) << m;
-    // The figures run in parallel; every failure is collected, named in figure order.
-    EXPECT_NE(m.find("(also failed: 5 more figures, 'ins_vel', 'ins_tilt', 'ins_accel_bias', "
-                     "'ins_gyro_bias', 'map_bias_value')"),
-              std::string::npos)
-        << m;
+    EXPECT_NE(m.find("figure 'ins_vel'"), std::string::npos) << m;
+    EXPECT_NE(m.find((tmp.path() / "plots/ins_vel.png").string()), std::string::npos) << m;
+    EXPECT_EQ(m.find("also failed"), std::string::npos) << m;
   }
-  EXPECT_FALSE(fs::exists(tmp.path() / "plots/ins_pos.png"));
+  EXPECT_TRUE(fs::exists(tmp.path() / "plots/ins_pos.png"));
   EXPECT_TRUE(leftovers(tmp.path()).empty()) << leftovers(tmp.path()).front();
+  EXPECT_FALSE(fs::exists(tmp.path() / "report.html"));
+}
+
+TEST(ReportPlot, PlotsDirectoryThatIsAFileIsAnError) {
+  TempDir tmp;
+  write_run(tmp.path(), FixtureOptions{});
+  write_text(tmp.path() / "plots", "not a directory\n");
+  try {
+    plot_run(tmp.path(), PlotOptions{});
+    FAIL() << "no PlotError";
+  } catch (const PlotError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot create " + (tmp.path() / "plots").string()), std::string::npos)
+        << e.what();
+  }
   EXPECT_FALSE(fs::exists(tmp.path() / "report.html"));
 }
 
 // ---------------------------------------------------------------- compare
 
 TEST(ReportCompare, OverlaysRunsWithScenarioNames) {
-  REQUIRE_GNUPLOT();
   TempDir nav, tac, out;
   FixtureOptions o;
   o.name = "nav-grade";
@@ -934,7 +906,6 @@ TEST(ReportCompare, DifferentStateSetsFailNamingRunsAndStates) {
   o.map_bias = false;
   write_run(tac.path(), o);
   CompareOptions opt;
-  opt.plot.gnuplot = "/bin/true";  // never reached
   const std::string e = error_of([&] { compare_runs({nav.path(), tac.path()}, out.path(), opt); });
   EXPECT_EQ(e, "cannot compare: the runs have different state sets: run 'tactical' (" +
                    tac.path().string() +
@@ -952,7 +923,6 @@ TEST(ReportCompare, DifferentStateSetsFailNamingRunsAndStates) {
 }
 
 TEST(ReportCompare, StateSelectionComparesCommonStates) {
-  REQUIRE_GNUPLOT();
   TempDir nav, tac, out;
   FixtureOptions o;
   write_run(nav.path(), o);  // same scenario name twice: the legend adds the directory

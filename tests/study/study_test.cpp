@@ -321,16 +321,13 @@ metrics:
   }
 }
 
-#define REQUIRE_GNUPLOT() \
-  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) GTEST_SKIP() << "gnuplot not installed"
-
 // A whole PNG of the study figures' size (PlotOptions' default) with content drawn in it.
 void expect_drawn_png(const fs::path& file) {
   const report_test::PngInfo png = report_test::png_info(file);
   EXPECT_TRUE(png.signature_ok && png.iend) << file;
   EXPECT_EQ(png.width, 1200u) << file;
   EXPECT_EQ(png.height, 900u) << file;
-  EXPECT_GT(png.idat_bytes, 20000u) << file;  // an empty 1200x900 frame compresses to ~9 kB
+  EXPECT_GT(png.ink, 0.02) << file;  // axes, labels and the drawn metric
 }
 
 // study.html embeds every figure of plots/ (as a PNG data URI under the figure's file stem).
@@ -347,7 +344,6 @@ void expect_html_embeds_every_figure(const fs::path& out) {
 }
 
 TEST(Study, PlotsMetricVsNumericKeyAndTornadoInStudyHtml) {
-  REQUIRE_GNUPLOT();
   pntfuse::test::TempDir work;
   const fs::path study = write_study(work.path(), "plots", R"(vary:
   - key: measurements[doppler_lidar].sigma
@@ -389,7 +385,6 @@ sensitivity:
 }
 
 TEST(Study, PlotsAHeatmapPerPairOfNumericKeysWithAPanelPerOtherKey) {
-  REQUIRE_GNUPLOT();
   pntfuse::test::TempDir work;
   const fs::path study = write_study(work.path(), "heatmap", R"(vary:
   - key: state_blocks[ins].imu
@@ -403,7 +398,7 @@ requirements: [{metric: horiz_3s_max, max: 5}]
 )");
   const auto r = pntfuse("study '" + study.string() + "' -o out -q", work.path());
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_TRUE(r.err.empty()) << r.err;  // no gnuplot warnings either
+  EXPECT_TRUE(r.err.empty()) << r.err;  // no warnings either
   const fs::path plots = work.path() / "out" / "plots";
   const fs::path heatmap =
       plots / "study_horiz_3s_max_over_measurements_doppler_lidar__sigma_and_measurements_baro__sigma.png";
@@ -430,7 +425,6 @@ metrics:
 }
 
 TEST(Study, PlotsGroupedBarsPerSensorPairing) {
-  REQUIRE_GNUPLOT();
   pntfuse::test::TempDir work;
   const fs::path study = write_study(work.path(), "bars", R"(vary:
   - sensors:

@@ -72,8 +72,11 @@ void AtomicFile::commit() {
   if (committed_) return;
   out_.flush();
   const bool ok = static_cast<bool>(out_);
+  const int write_errno = errno;  // of the failed write(2) when the stream failed (full disk, EFBIG)
   out_.close();
-  if (!ok || out_.fail()) throw std::runtime_error("error writing " + temp_path_.string());
+  if (!ok || out_.fail())
+    throw std::runtime_error("error writing " + temp_path_.string() +
+                             (write_errno != 0 ? std::string(": ") + std::strerror(write_errno) : ""));
   commit_file(temp_path_, final_path_);
   committed_ = true;
 }

@@ -11,19 +11,20 @@ namespace pntfuse::runtime::report_detail {
 
 namespace {
 
-constexpr const char* kSigmaBlue = "#1f4e9e";  // filter ±3σ in every run figure
-constexpr const char* kSmoothedOrange = "#d95f02";  // RTS-smoothed ±3σ (covariance_smoothed.csv)
+constexpr Rgb kSigmaBlue = 0x1f4e9e;  // filter ±3σ in every run figure
+constexpr Rgb kSmoothedOrange = 0xd95f02;  // RTS-smoothed ±3σ (covariance_smoothed.csv)
 
-const char* palette(std::size_t i) {
-  static const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
-                                  "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f"};
+Rgb palette(std::size_t i) {
+  static const Rgb colours[] = {0x1f77b4, 0xd62728, 0x2ca02c, 0xff7f0e, 0x9467bd,
+                                0x8c564b, 0xe377c2, 0x17becf, 0xbcbd22, 0x7f7f7f};
   return colours[i % 10];
 }
 
-std::string style(const std::string& colour, double width, int dash = 1) {
-  return "with lines lc rgb '" + colour + "' lw " + std::to_string(width).substr(0, 4) +
-         " dt " + std::to_string(dash);
+Style style(Rgb colour, double width_px, int dash = 1) {
+  return {Style::Kind::lines, colour, width_px, dash};
 }
+
+Style filled(Style::Kind kind, Rgb colour) { return {kind, colour, 1.0, 1}; }
 
 std::string file_stem(const std::string& text) {
   std::string out;
@@ -64,7 +65,7 @@ struct Envelope {
 
 // y * y_scale against t / x_divisor, reduced to its envelope (scaling keeps the extremes' samples).
 Line make_line(const std::vector<double>& t_s, const std::vector<double>& y, double x_divisor,
-               double y_scale, const Envelope& env, std::string title, std::string with) {
+               double y_scale, const Envelope& env, std::string title, Style with) {
   Line line;
   const auto kept = envelope_indices(t_s, {&y}, env.t_from_s, env.t_to_s, env.columns);
   line.x.resize(kept.size());
@@ -74,7 +75,7 @@ Line make_line(const std::vector<double>& t_s, const std::vector<double>& y, dou
     line.y[k] = y[kept[k]] * y_scale;
   }
   line.title = std::move(title);
-  line.style = std::move(with);
+  line.style = with;
   return line;
 }
 
@@ -210,7 +211,7 @@ void error_budget_figures(const RunData& run, const PlotOptions& options, const 
       for (std::size_t i = 0; i < shown.size(); ++i) line.x.push_back(static_cast<double>(i));
       line.y = cumulative[k];
       line.title = sources[k];
-      line.style = std::string("with boxes fs solid 0.85 lc rgb '") + palette(k) + "'";
+      line.style = filled(Style::Kind::boxes, palette(k));
       panel.lines.push_back(std::move(line));
     }
     fig.panels.push_back(std::move(panel));
@@ -288,7 +289,7 @@ void error_budget_figures(const RunData& run, const PlotOptions& options, const 
           line.y_low.push_back(lo[i]);
         }
         line.title = si == static_cast<std::size_t>(fig.cols - 1) ? sources[k] : "";
-        line.style = std::string("with filledcurves fs solid 0.85 lc rgb '") + palette(k) + "'";
+        line.style = filled(Style::Kind::band, palette(k));
         panel.lines.push_back(std::move(line));
       }
       fig.panels.push_back(std::move(panel));
@@ -303,8 +304,8 @@ std::vector<Figure> run_figures(const RunData& run, const PlotOptions& options) 
   std::vector<Figure> figures;
   const TimeAxis axis = time_axis_for(run.t_end_s - run.t_begin_s);
   const auto t_range_s = std::make_pair(run.t_begin_s, run.t_end_s);
-  const char* blue = kSigmaBlue;
-  const char* red = "#c8102e";
+  const Rgb blue = kSigmaBlue;
+  const Rgb red = 0xc8102e;
 
   for (const auto& g : group_states(run.states)) {
     if (run.monte_carlo) {
@@ -324,7 +325,7 @@ std::vector<Figure> run_figures(const RunData& run, const PlotOptions& options) 
                   first ? "runs (" + std::to_string(run.runs.size()) + " of " +
                               std::to_string(run.runs_available) + " stored)"
                         : "",
-                  style("#a8a8a8", 0.5)));
+                  style(0xa8a8a8, 0.5)));
               first = false;
             }
             const auto& mean = mc.at(state + kMeanSuffix);
@@ -470,7 +471,7 @@ std::vector<Line> requirement_lines(const YAML::Node& requirement, double x_from
       limit.x = {x_from, x_to};
       limit.y = {requirement[bound].as<double>(), requirement[bound].as<double>()};
       limit.title = std::string("requirement ") + bound;
-      limit.style = style("#000000", 1.5, 2);
+      limit.style = style(0x000000, 1.5, 2);
       lines.push_back(limit);
     }
   return lines;
@@ -508,7 +509,7 @@ Figure metric_figure(const TextTable& cases, const YAML::Node& axis, const std::
   }
   for (std::size_t i = 0; i < order.size(); ++i) {
     Line& line = lines[order[i]];
-    line.style = std::string("with linespoints lc rgb '") + palette(i) + "' lw 2 pt 7 ps 0.6";
+    line.style = {Style::Kind::linespoints, palette(i), 2.0, 1};
     panel.lines.push_back(line);
   }
   for (Line& limit : requirement_lines(requirement, x_min, x_max)) panel.lines.push_back(std::move(limit));
@@ -577,7 +578,6 @@ void heatmap_figures(const TextTable& cases, const std::string& key_x, const std
       panel.title = order[c].empty() ? metric : metric + ": " + order[c];
       panel.ylabel = key_y;
       panel.shaded = false;
-      panel.nan_is_hole = true;
       panel.yrange = std::make_pair(-0.5, static_cast<double>(ys.size()) - 0.5);
       for (const double v : xs) panel.xtics.emplace_back(index_of(xs, v), tic_label(v));
       for (const double v : ys) panel.ytics.emplace_back(index_of(ys, v), tic_label(v));
@@ -590,11 +590,11 @@ void heatmap_figures(const TextTable& cases, const std::string& key_x, const std
           image.y.push_back(static_cast<double>(j));
           image.y_low.push_back(it == by_cell.end() ? NAN : it->second);
         }
-      image.style = "with image";
+      image.style = filled(Style::Kind::image, 0x000000);
       panel.lines.push_back(std::move(image));
       if (failing.count(order[c])) {
         Line fails = failing[order[c]];
-        fails.style = "with points pt 2 ps 2 lw 2 lc rgb '#ffffff'";
+        fails.style = filled(Style::Kind::crosses, 0xffffff);
         panel.lines.push_back(std::move(fails));
       }
       fig.panels.push_back(std::move(panel));
@@ -641,7 +641,7 @@ Figure pairing_bars_figure(const TextTable& cases, const std::vector<std::string
       lo = std::min(lo, y), hi = std::max(hi, y), smallest = std::min(smallest, y);
     }
     line.title = order[k].empty() ? metric : order[k];
-    line.style = std::string("with boxes fs solid 0.85 lc rgb '") + palette(k) + "'";
+    line.style = filled(Style::Kind::boxes, palette(k));
     panel.lines.push_back(std::move(line));
   }
   for (Line& limit : requirement_lines(order.empty() ? YAML::Node() : requirement, -0.6,
@@ -673,7 +673,7 @@ Figure tornado_figure(const TextTable& sens, const std::string& metric) {
   panel.ylabel = "d " + metric + " / d ln p";
   panel.shaded = false;
   Line bars;
-  bars.style = std::string("with boxes fs solid 0.85 lc rgb '") + palette(0) + "'";
+  bars.style = filled(Style::Kind::boxes, palette(0));
   const std::size_t m = sens.column("metric"), key = sens.column("key"), d = sens.column("d_metric_d_ln_p");
   for (const auto& row : sens.rows) {
     double v = 0.0;

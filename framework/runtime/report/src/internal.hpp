@@ -1,9 +1,10 @@
 #pragma once
-// Internals of the report library: CSV tables, run data, figure model, gnuplot driver, HTML.
+// Internals of the report library: CSV tables, run data, figure model, renderer, HTML.
 #include <pntfuse/runtime/report.hpp>
 
 #include <yaml-cpp/yaml.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -30,22 +31,24 @@ Table read_numeric_csv(const fs::path& file, const std::vector<std::string>& kee
 // Any CSV as strings (error_budget.csv has text columns).
 std::vector<std::vector<std::string>> read_text_csv(const fs::path& file);
 
-// Page layout shared by the figure model and the gnuplot script: the font of the figures and
-// the panels' left and (smallest) right margins, in characters of that font.
-constexpr int kFontPt = 9;
+// Page layout shared by the figure model and the renderer: the size of the figures' text
+// (px; 9 pt at 96 dpi), the width of a character of it used for margins, and the panels' left
+// and (smallest) right margins in those characters.
+constexpr double kFontPx = 12.0;
+constexpr double kCharPx = 8.0;
 constexpr int kLeftMarginChars = 11;
 constexpr int kRightMarginMinChars = 3;
 
-// Pixel columns of the plot area of one panel of a figure `cols` panels wide: an upper bound
-// (gnuplot's characters are wider than the bound used for the margins), so that an envelope
+// Pixel columns of the plot area of one panel of a figure `cols` panels wide with the smallest
+// right margin (an upper bound: a key or a colour box only narrows it), so that an envelope
 // column is never wider than a pixel.
 std::size_t envelope_columns(const PlotOptions& options, int cols);
 
 // Min/max envelope at pixel resolution: [x_from, x_to] is cut into `columns` equal columns, and
 // in each column (a run of consecutive samples whose x falls in it) every series of `ys` keeps
 // the sample where it is smallest and the one where it is largest; the indices of the kept
-// samples are returned in time (index) order. NaN and infinite values are ignored (gnuplot skips
-// such points and joins its neighbours), x outside the range counts in the first or last
+// samples are returned in time (index) order. NaN and infinite values are ignored (draw_figure
+// skips such points and joins their neighbours), x outside the range counts in the first or last
 // column. Series of at most `columns` samples are kept whole (all indices, NaN included).
 std::vector<std::size_t> envelope_indices(const std::vector<double>& x,
                                           const std::vector<const std::vector<double>*>& ys,
@@ -93,13 +96,26 @@ struct RunData {
 RunData load_run(const fs::path& dir, std::size_t max_runs);
 YAML::Node parse_json_file(const fs::path& file);  // throws ReportInputError with the line
 
-// --- figure model, rendered by gnuplot ---
+// --- figure model, drawn by draw_figure ---
+using Rgb = std::uint32_t;  // 0xRRGGBB
+
+struct Style {
+  // lines: a polyline; linespoints: with a disc at each point; crosses: an × at each point;
+  // band: the area between y and y_low; boxes: a bar from zero (log axis: the bottom) to y;
+  // image: a cell of unit size at each (x, y), coloured by y_low.
+  enum class Kind { lines, linespoints, crosses, band, boxes, image };
+  Kind kind = Kind::lines;
+  Rgb colour = 0x000000;
+  double width_px = 1.0;  // lines
+  int dash = 1;           // 1 solid, 2 dashed, 3 short dashes
+};
+
 struct Line {
-  // y_low non-empty: a third column, the lower edge of a band (filledcurves), the width of each
-  // box (grouped bars) or the value of each cell (image).
+  // y_low non-empty: a third column, the lower edge of a band, the width of each box (grouped
+  // bars; else 0.7) or the value of each cell (image).
   std::vector<double> x, y, y_low;
-  std::string title;                // empty: no key entry
-  std::string style;                // gnuplot "with ..." clause
+  std::string title;  // empty: no key entry
+  Style style;
 };
 
 struct Panel {
@@ -111,7 +127,6 @@ struct Panel {
   std::optional<std::pair<double, double>> yrange;
   bool shaded = true;         // draw the figure's shades
   bool shades_in_front = false;  // over opaque content (stacked areas), translucent
-  bool nan_is_hole = false;   // NaN is a blank cell of an image, not a skipped point
 };
 
 struct Figure {
@@ -133,27 +148,10 @@ struct TimeAxis {
 };
 TimeAxis time_axis_for(double span_s);
 
-class Gnuplot {
- public:
-  Gnuplot(fs::path program, const PlotOptions& options);
-  ~Gnuplot();
-  Gnuplot(const Gnuplot&) = delete;
-  Gnuplot& operator=(const Gnuplot&) = delete;
-  struct Rendered {
-    fs::path file;
-    std::string warnings;  // gnuplot's stderr when it succeeded anyway
-  };
-  // Draws `figure` to out_dir/<name>.<ext> (atomically). Thread-safe for distinct `id`s.
-  Rendered render(const Figure& figure, const fs::path& out_dir, std::size_t id) const;
-
- private:
-  fs::path program_;
-  PlotOptions options_;
-  std::vector<std::string> environment_;  // of the gnuplot processes
-  fs::path work_dir_;
-};
-
-fs::path require_gnuplot(const std::string& program);  // throws GnuplotMissing
+// The figure as the bytes of a PNG or SVG file of options.width_px × options.height_px.
+// NaN and infinite values are skipped (a line joins its neighbours); a NaN cell of an image is
+// left blank.
+std::string draw_figure(const Figure& figure, const PlotOptions& options);
 
 // Figures of one run (time series of ±3σ, Monte Carlo overlays, error budget).
 std::vector<Figure> run_figures(const RunData& run, const PlotOptions& options);

@@ -28,14 +28,14 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// gnuplot processes run at once: options.jobs, or one per hardware thread.
-std::size_t gnuplot_jobs(const PlotOptions& options) {
+// Figures drawn at once: options.jobs, or one per hardware thread.
+std::size_t drawing_jobs(const PlotOptions& options) {
   if (options.jobs > 0) return options.jobs;
   return std::max(1u, std::thread::hardware_concurrency());
 }
 
-// A rough relative cost of drawing a figure: a process and its panels, each line, and each
-// filled area (band), which costs gnuplot about ten lines.
+// A rough relative cost of drawing a figure: its canvas (encoding), its panels, each line, and
+// each filled area (band), which costs about ten lines.
 double drawing_cost(const Figure& figure) {
   double cost = 20.0;
   for (const auto& panel : figure.panels) {
@@ -70,15 +70,14 @@ void throw_failures(const std::vector<Figure>& figures,
   }
 }
 
-// Runs up to gnuplot_jobs() gnuplot processes at once; warnings are logged in figure order.
+// Draws up to drawing_jobs() figures at once, each into plots_dir/<name>.<ext> (atomically).
 std::vector<HtmlFigure> render_all(const std::vector<Figure>& figures, const fs::path& plots_dir,
-                                   const fs::path& gnuplot, const PlotOptions& options,
-                                   const Logger& logger, PlotResult& result) {
+                                   const PlotOptions& options, const Logger& logger,
+                                   PlotResult& result) {
   std::error_code ec;
   fs::create_directories(plots_dir, ec);
   if (ec) throw PlotError("cannot create " + plots_dir.string() + ": " + ec.message());
-  const Gnuplot g(gnuplot, options);
-  std::vector<Gnuplot::Rendered> rendered(figures.size());
+  std::vector<fs::path> rendered(figures.size());
   std::vector<double> seconds(figures.size(), 0.0);
   std::vector<std::exception_ptr> errors(figures.size());
   // The dearest figures first, so that the last one to finish is a cheap one.
@@ -93,7 +92,9 @@ std::vector<HtmlFigure> render_all(const std::vector<Figure>& figures, const fs:
       const std::size_t i = order[k];
       const auto start = std::chrono::steady_clock::now();
       try {
-        rendered[i] = g.render(figures[i], plots_dir, i);
+        const fs::path file = plots_dir / (figures[i].name + "." + extension(options.format));
+        write_file_atomic(file, draw_figure(figures[i], options));
+        rendered[i] = file;
       } catch (const PlotError& e) {  // every failure names its figure
         const std::string what = e.what();
         const std::string name = "'" + figures[i].name + "'";
@@ -106,7 +107,7 @@ std::vector<HtmlFigure> render_all(const std::vector<Figure>& figures, const fs:
       seconds[i] = seconds_since(start);
     }
   };
-  const std::size_t jobs = std::clamp<std::size_t>(gnuplot_jobs(options), 1,
+  const std::size_t jobs = std::clamp<std::size_t>(drawing_jobs(options), 1,
                                                     std::max<std::size_t>(figures.size(), 1));
   std::vector<std::thread> threads;
   for (std::size_t j = 1; j < jobs; ++j) threads.emplace_back(worker);
@@ -115,15 +116,13 @@ std::vector<HtmlFigure> render_all(const std::vector<Figure>& figures, const fs:
   throw_failures(figures, errors);
   std::vector<HtmlFigure> html;
   for (std::size_t i = 0; i < figures.size(); ++i) {
-    if (!rendered[i].warnings.empty())
-      logger.warn("gnuplot (" + figures[i].name + "): " + rendered[i].warnings);
     if (logger.enabled(LogLevel::debug)) {
       char buf[32];
       std::snprintf(buf, sizeof buf, "%.3f", seconds[i]);
-      logger.debug("plot: " + rendered[i].file.string() + " in " + buf + " s");
+      logger.debug("plot: " + rendered[i].string() + " in " + buf + " s");
     }
-    result.figures.push_back(rendered[i].file);
-    html.push_back({rendered[i].file, figures[i].caption});
+    result.figures.push_back(rendered[i]);
+    html.push_back({rendered[i], figures[i].caption});
   }
   return html;
 }
@@ -178,7 +177,6 @@ std::vector<std::string> common_states(const std::vector<RunData>& runs,
 PlotResult plot_run(const std::filesystem::path& out_dir, const PlotOptions& options,
                     const Logger& logger) {
   const auto start = std::chrono::steady_clock::now();
-  const fs::path gnuplot = require_gnuplot(options.gnuplot);
   const RunData run = load_run(out_dir, options.max_runs_drawn);
   if (logger.enabled(LogLevel::debug)) {
     char buf[32];
@@ -187,7 +185,7 @@ PlotResult plot_run(const std::filesystem::path& out_dir, const PlotOptions& opt
   }
   const auto figures = run_figures(run, options);
   PlotResult result;
-  const auto html = render_all(figures, out_dir / kPlotsDir, gnuplot, options, logger, result);
+  const auto html = render_all(figures, out_dir / kPlotsDir, options, logger, result);
   if (options.write_html) {
     result.html = out_dir / kReportHtml;
     write_file_atomic(result.html, run_report_html(run, html, options.format));
@@ -204,21 +202,15 @@ PlotResult plot_run(const std::filesystem::path& out_dir, const PlotOptions& opt
 std::optional<PlotResult> plot_run_if_enabled(const std::filesystem::path& out_dir,
                                               const PlotOptions& options, const Logger& logger) {
   if (!options.enabled) return std::nullopt;
-  try {
-    return plot_run(out_dir, options, logger);
-  } catch (const GnuplotMissing& e) {
-    logger.warn(std::string("plots skipped: ") + e.what());
-    return std::nullopt;
-  }
+  return plot_run(out_dir, options, logger);
 }
 
 PlotResult plot_study(const std::filesystem::path& study_dir, const PlotOptions& options, const Logger& logger) {
   const auto start = std::chrono::steady_clock::now();
-  const fs::path gnuplot = require_gnuplot(options.gnuplot);
   const YAML::Node study = parse_json_file(study_dir / "study.json");
   const auto figures = study_figures(study_dir, study);
   PlotResult result;
-  const auto html = render_all(figures, study_dir / "plots", gnuplot, options, logger, result);
+  const auto html = render_all(figures, study_dir / "plots", options, logger, result);
   if (options.write_html) {
     result.html = study_dir / "study.html";
     write_file_atomic(result.html, study_report_html(study_dir, study, html, options.format));
@@ -236,7 +228,6 @@ PlotResult compare_runs(const std::vector<std::filesystem::path>& run_dirs,
   if (run_dirs.size() < 2)
     throw ReportInputError("compare needs at least two output directories, got " +
                            std::to_string(run_dirs.size()));
-  const fs::path gnuplot = require_gnuplot(options.plot.gnuplot);
   std::vector<RunData> runs;
   for (const auto& d : run_dirs) runs.push_back(load_run(d, 0));
   // Legend entries must tell the runs apart.
@@ -246,7 +237,7 @@ PlotResult compare_runs(const std::vector<std::filesystem::path>& run_dirs,
   const auto states = common_states(runs, options.states);
   const auto figures = compare_figures(runs, states, options.plot);
   PlotResult result;
-  const auto html = render_all(figures, out_dir / kPlotsDir, gnuplot, options.plot, logger, result);
+  const auto html = render_all(figures, out_dir / kPlotsDir, options.plot, logger, result);
   if (options.plot.write_html) {
     result.html = out_dir / kReportHtml;
     write_file_atomic(result.html, compare_report_html(runs, states, html, options.plot.format));

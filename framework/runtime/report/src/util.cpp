@@ -240,11 +240,8 @@ std::vector<std::vector<std::string>> read_text_csv(const fs::path& file) {
 }
 
 std::size_t envelope_columns(const PlotOptions& options, int cols) {
-  // gnuplot's cairo terminals make a 9 pt character about 8 px wide; 0.5 em is a lower bound,
-  // so the width left between the margins is an upper bound of the plot area.
-  constexpr double kMinCharPx = 0.5 * kFontPt;
   const double panel_px = static_cast<double>(options.width_px) / std::max(cols, 1);
-  const double area_px = panel_px - (kLeftMarginChars + kRightMarginMinChars) * kMinCharPx;
+  const double area_px = panel_px - (kLeftMarginChars + kRightMarginMinChars) * kCharPx;
   return static_cast<std::size_t>(std::max(16.0, std::ceil(area_px)));
 }
 

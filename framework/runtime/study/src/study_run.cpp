@@ -870,13 +870,7 @@ StudySummary run_study(const Study& study, const StudyOptions& options) {
   json.end_object();
   out.stream() << "\n";
   out.commit();
-  if (study.plots) {
-    try {
-      plot_study(options.output_dir, PlotOptions{}, logger);
-    } catch (const GnuplotMissing& e) {
-      logger.warn(std::string("study plots skipped: ") + e.what());
-    }
-  }
+  if (study.plots) plot_study(options.output_dir, PlotOptions{}, logger);
   return summary;
 }
 

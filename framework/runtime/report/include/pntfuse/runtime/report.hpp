@@ -1,9 +1,8 @@
 #pragma once
 // Figures and the HTML report of a run, drawn from the output files of its output directory
 // (docs/cli.md "Outputs": covariance.csv, derived.csv, monte_carlo.csv, runs/run_XXXX.csv, error_budget*,
-// summary.json), and overlays of several runs. Figures are drawn by gnuplot (Debian
-// gnuplot-nox), which is optional: its absence is reported with GnuplotMissing so callers decide
-// (warn or fail).
+// summary.json), and overlays of several runs. Figures are drawn in-process (PNG or SVG, text in
+// the embedded DejaVu Sans font): nothing beyond the library is needed at run time.
 #include <pntfuse/logging.hpp>
 
 #include <cstddef>
@@ -27,15 +26,8 @@ struct PlotOptions {
   int width_px = 1200;                  // size of one figure; series are drawn as their
   int height_px = 900;                  // min/max envelope per pixel column of a panel
   std::size_t max_runs_drawn = 50;      // Monte Carlo runs drawn in grey
-  std::string gnuplot = "gnuplot";      // program name searched in PATH, or a path
-  unsigned jobs = 0;  // gnuplot processes run at once; 0: std::thread::hardware_concurrency()
+  unsigned jobs = 0;  // figures drawn at once (threads); 0: std::thread::hardware_concurrency()
   bool write_html = true;                  // OUTDIR/report.html (compare: DIR/report.html)
-};
-
-// gnuplot is not installed. what(): "gnuplot not found; install gnuplot-nox".
-class GnuplotMissing : public std::runtime_error {
- public:
-  GnuplotMissing();
 };
 
 // Input files missing, malformed or inconsistent (e.g. compare of runs with different states);
@@ -45,7 +37,8 @@ class ReportInputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// gnuplot ran but failed (its stderr is in what()), or an output file could not be written.
+// A figure could not be drawn or an output file could not be written; what() names the figure
+// or the file.
 class PlotError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -57,17 +50,13 @@ struct PlotResult {
   double wall_time_s = 0.0;
 };
 
-// Absolute path of the gnuplot program, or nullopt when it cannot be found.
-std::optional<std::filesystem::path> find_gnuplot(const std::string& program = "gnuplot");
-
 // Draws every figure of one run into OUT_DIR/plots/ and writes OUT_DIR/report.html.
-// Throws GnuplotMissing, ReportInputError or PlotError. Ignores options.enabled.
+// Throws ReportInputError or PlotError. Ignores options.enabled.
 PlotResult plot_run(const std::filesystem::path& out_dir, const PlotOptions& options,
                     const Logger& logger = null_logger());
 
-// What `pntfuse run` calls after writing its outputs: nothing when options.enabled is false;
-// a missing gnuplot is one warning ("plots skipped: gnuplot not found; install gnuplot-nox")
-// and nullopt. Other errors propagate.
+// What `pntfuse run` calls after writing its outputs: nothing (nullopt) when options.enabled
+// is false, else plot_run.
 std::optional<PlotResult> plot_run_if_enabled(const std::filesystem::path& out_dir,
                                               const PlotOptions& options,
                                               const Logger& logger = null_logger());
