@@ -226,22 +226,32 @@ class FigureDrawer {
     double colour_box_w = 0.0;
     std::vector<Tic> z_tics;
     if (image) {
-      z_tics = linear_tics(z_range.first, z_range.second, 0.5 * cell.height(), 30.0);
+      z_tics = linear_tics(z_range.first, z_range.second, 0.5 * cell.height(), 40.0);
       double widest = 0.0;
       for (const auto& t : z_tics) widest = std::max(widest, c_.font().width(t.label, kFontPx));
       colour_box_w = 10.0 + 14.0 + 6.0 + widest;
     }
     const double right_margin =
         (keyed ? key_width_ + 2.0 * kCharPx : kRightMarginMinChars * kCharPx) + colour_box_w;
-    // Custom x tic labels are turned by 30° (long state names side by side).
-    double tic_band = kTicPx + 1.4 * kFontPx;
-    if (!panel.xtics.empty()) {
-      double widest = 0.0;
-      for (const auto& t : panel.xtics) widest = std::max(widest, c_.font().width(t.second, kFontPx));
-      tic_band = kTicPx + 0.5 * widest + 1.2 * kFontPx;
-    }
     Box area{cell.left + kLeftMarginChars * kCharPx, cell.top + 2.2 * kFontPx,
-             cell.right - right_margin, cell.bottom - tic_band - 1.6 * kFontPx};
+             cell.right - right_margin, 0.0};
+    // Custom x tic labels wider than their spacing (state names side by side) turn by 30°.
+    double tic_band = kTicPx + 1.4 * kFontPx;
+    bool turned_xtics = false;
+    if (!panel.xtics.empty()) {
+      double widest = 0.0, lo = INFINITY, hi = -INFINITY;
+      for (const auto& t : panel.xtics) {
+        widest = std::max(widest, c_.font().width(t.second, kFontPx));
+        lo = std::min(lo, t.first), hi = std::max(hi, t.first);
+      }
+      const auto xr = x_range(f_, panel, area.width());
+      const double spacing = panel.xtics.size() > 1 ? area.width() * (hi - lo) / (xr.second - xr.first) /
+                                                          static_cast<double>(panel.xtics.size() - 1)
+                                                    : area.width();
+      turned_xtics = widest > 0.9 * spacing;
+      if (turned_xtics) tic_band = kTicPx + 0.5 * widest + 1.2 * kFontPx;
+    }
+    area.bottom = cell.bottom - tic_band - 1.6 * kFontPx;
     if (area.right - area.left < 10.0) area.right = area.left + 10.0;
     if (area.bottom - area.top < 10.0) area.bottom = area.top + 10.0;
 
@@ -253,8 +263,8 @@ class FigureDrawer {
                         : f_.log_x ? log_tics(xr.first, xr.second, area.width(), 70.0)
                                    : linear_tics(xr.first, xr.second, area.width(), 70.0);
     const auto y_tics = !panel.ytics.empty() ? custom(panel.ytics)
-                        : f_.log_y ? log_tics(yr.first, yr.second, area.height(), 28.0)
-                                   : linear_tics(yr.first, yr.second, area.height(), 28.0);
+                        : f_.log_y ? log_tics(yr.first, yr.second, area.height(), 40.0)
+                                   : linear_tics(yr.first, yr.second, area.height(), 40.0);
 
     // Shades (outages) in x: behind the lines, or hatched over filled areas.
     std::vector<std::string> shade_labels;
@@ -291,7 +301,7 @@ class FigureDrawer {
       if (!(x >= area.left - 0.5 && x <= area.right + 0.5)) continue;
       c_.polyline({x, x}, {area.bottom, area.bottom - kTicPx}, kInk, 1.0, 1);
       c_.polyline({x, x}, {area.top, area.top + kTicPx}, kInk, 1.0, 1);
-      if (panel.xtics.empty())
+      if (!turned_xtics)
         c_.text(x, area.bottom + kTicPx + 1.05 * kFontPx, t.label, kFontPx, kInk, Anchor::middle);
       else
         c_.text(x + 0.3 * kFontPx, area.bottom + kTicPx + Font::cap_height(kFontPx), t.label,
@@ -379,8 +389,9 @@ class FigureDrawer {
         for (std::size_t i = 0; i < n && i < line.y_low.size(); ++i) {
           const double z = line.y_low[i];
           if (!std::isfinite(z)) continue;  // a hole
-          const double a = sx(line.x[i] - 0.5), b = sx(line.x[i] + 0.5);
-          const double t = sy(line.y[i] + 0.5), u = sy(line.y[i] - 0.5);
+          // Edges on whole pixels: neighbouring cells meet without a seam.
+          const double a = std::round(sx(line.x[i] - 0.5)), b = std::round(sx(line.x[i] + 0.5));
+          const double t = std::round(sy(line.y[i] + 0.5)), u = std::round(sy(line.y[i] - 0.5));
           c_.fill_rect(Box{std::min(a, b), std::min(t, u), std::max(a, b), std::max(t, u)},
                        heat((z - z_range.first) / span));
         }
@@ -393,7 +404,8 @@ class FigureDrawer {
     const Box box{area.right + 10.0, area.top, area.right + 24.0, area.bottom};
     constexpr int kSteps = 64;
     for (int k = 0; k < kSteps; ++k) {
-      const double y0 = box.bottom - box.height() * (k + 1) / kSteps, y1 = box.bottom - box.height() * k / kSteps;
+      const double y0 = std::round(box.bottom - box.height() * (k + 1) / kSteps);
+      const double y1 = std::round(box.bottom - box.height() * k / kSteps);
       c_.fill_rect(Box{box.left, y0, box.right, y1}, heat((k + 0.5) / kSteps));
     }
     c_.stroke_rect(box, kInk, 1.0);
