@@ -402,17 +402,32 @@ class RunLengthDeflate {
     }
   }
 
-  void huffman(std::uint32_t code_value, int length) {  // Huffman codes go MSB first
-    std::uint32_t reversed = 0;
-    for (int k = 0; k < length; ++k) reversed |= ((code_value >> k) & 1u) << (length - 1 - k);
-    put(reversed, length);
+  // A literal/length symbol in its fixed code (RFC 1951 3.2.6), bit-reversed once: Huffman codes
+  // go out MSB first, everything else LSB first.
+  struct Code {
+    std::uint16_t bits;
+    std::uint8_t length;
+  };
+  static const std::array<Code, 288>& fixed_codes() {
+    static const std::array<Code, 288> table = [] {
+      std::array<Code, 288> t{};
+      for (std::uint32_t symbol = 0; symbol < 288; ++symbol) {
+        const auto [value, length] = symbol < 144   ? std::pair{0x30 + symbol, 8}
+                                     : symbol < 256 ? std::pair{0x190 + symbol - 144, 9}
+                                     : symbol < 280 ? std::pair{symbol - 256, 7}
+                                                    : std::pair{0xC0 + symbol - 280, 8};
+        std::uint32_t reversed = 0;
+        for (int k = 0; k < length; ++k) reversed |= ((value >> k) & 1u) << (length - 1 - k);
+        t[symbol] = {static_cast<std::uint16_t>(reversed), static_cast<std::uint8_t>(length)};
+      }
+      return t;
+    }();
+    return table;
   }
 
-  void code(std::uint32_t symbol) {  // a literal/length symbol, RFC 1951 3.2.6
-    if (symbol < 144) huffman(0x30 + symbol, 8);
-    else if (symbol < 256) huffman(0x190 + symbol - 144, 9);
-    else if (symbol < 280) huffman(symbol - 256, 7);
-    else huffman(0xC0 + symbol - 280, 8);
+  void code(std::uint32_t symbol) {
+    const Code& c = codes_[symbol];
+    put(c.bits, c.length);
   }
 
   void literal(std::uint8_t byte) { code(byte); }
@@ -426,7 +441,7 @@ class RunLengthDeflate {
     while (base[k] > length) --k;
     code(257 + static_cast<std::uint32_t>(k));
     if (extra[k] > 0) put(static_cast<std::uint32_t>(length - base[k]), extra[k]);
-    huffman(0, 5);  // distance code 0: distance 1
+    put(0, 5);  // distance code 0 (five zero bits, the same reversed): distance 1
   }
 
   void adler(const std::uint8_t* data, std::size_t n) {
@@ -439,6 +454,7 @@ class RunLengthDeflate {
   }
 
   std::string& out_;
+  const std::array<Code, 288>& codes_ = fixed_codes();
   std::uint64_t acc_ = 0;
   int bits_ = 0;
   std::uint8_t last_ = 0;
