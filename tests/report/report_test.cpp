@@ -137,6 +137,20 @@ TEST(ReportCsv, NumbersAreExactAndSelectedColumnsAreRead) {
   write_text(f, "t,x,skipped\n0,1,2,3\n");
   EXPECT_EQ(error_of([&] { read_numeric_csv(f, {"x"}); }),
             f.string() + ":2: expected 3 columns, found 4");
+  // Long unread tails (their commas are counted eight bytes at a time): 20 columns, one kept.
+  std::string header = "t,x", row = "0,1", wide_row = "1,2", short_row = "2,3";
+  for (int c = 2; c < 20; ++c) {
+    header += ",c" + std::to_string(c);
+    row += ",-1.23456789e-07";
+    wide_row += ",,9";  // an empty field and a number: one column too many per two
+    if (c < 19) short_row += ",12345678901";
+  }
+  write_text(f, header + "\n" + row + "\n" + row + "\n");
+  EXPECT_EQ(read_numeric_csv(f, {"x"}).rows(), 2u);
+  write_text(f, header + "\n" + row + "\n" + short_row + "\n");
+  EXPECT_EQ(error_of([&] { read_numeric_csv(f, {"x"}); }), f.string() + ":3: expected 20 columns, found 19");
+  write_text(f, header + "\n" + wide_row + "\n");
+  EXPECT_EQ(error_of([&] { read_numeric_csv(f, {"x"}); }), f.string() + ":2: expected 20 columns, found 38");
 }
 
 TEST(ReportCsv, ErrorsNameFileLineAndColumn) {

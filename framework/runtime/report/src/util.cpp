@@ -116,18 +116,22 @@ const char* parse_decimal_fast(const char* s, const char* end, double& out) {
   const auto digit = [](char c) { return static_cast<unsigned>(c - '0') < 10u; };
   const bool negative = s < end && *s == '-';
   if (negative) ++s;
+  // Every digit goes into the mantissa (leading zeros add nothing); the significant ones are
+  // the digits after the leading zeros, counted once at the end.
   std::uint64_t mantissa = 0;
-  int significant = 0, exp10 = 0;
-  bool any = false;
-  const auto take = [&](char c) {
-    any = true;
-    if (mantissa != 0 || c != '0') ++significant;
-    mantissa = mantissa * 10 + static_cast<unsigned>(c - '0');
-  };
-  for (; s < end && digit(*s); ++s) take(*s);
-  if (s < end && *s == '.')
-    for (++s; s < end && digit(*s); ++s) take(*s), --exp10;
-  if (!any || significant > 15) return nullptr;
+  int digits = 0, leading_zeros = 0, exp10 = 0;
+  bool nonzero_seen = false;
+  for (; s < end && digit(*s); ++s, ++digits) {
+    mantissa = mantissa * 10 + static_cast<unsigned>(*s - '0');
+    if (!nonzero_seen) nonzero_seen = *s != '0', leading_zeros += *s == '0';
+  }
+  if (s < end && *s == '.') {
+    for (++s; s < end && digit(*s); ++s, ++digits, --exp10) {
+      mantissa = mantissa * 10 + static_cast<unsigned>(*s - '0');
+      if (!nonzero_seen) nonzero_seen = *s != '0', leading_zeros += *s == '0';
+    }
+  }
+  if (digits == 0 || digits - leading_zeros > 15) return nullptr;
   if (s < end && (*s == 'e' || *s == 'E')) {
     const char* e = s + 1;
     const bool e_negative = e < end && *e == '-';
@@ -143,6 +147,23 @@ const char* parse_decimal_fast(const char* s, const char* end, double& out) {
   const double v = exp10 < 0 ? m / kPow10[-exp10] : m * kPow10[exp10];
   out = negative ? -v : v;
   return s;
+}
+
+// Commas in [p, end), eight bytes at a time.
+std::size_t count_commas(const char* p, const char* end) {
+  constexpr std::uint64_t kOnes = 0x0101010101010101ull, kHigh = 0x8080808080808080ull;
+  std::size_t n = 0;
+  for (; p + 8 <= end; p += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, p, 8);
+    const std::uint64_t x = word ^ (kOnes * ',');  // a zero byte where a comma was
+    // Exact zero-byte flags (no false positives from borrows): high bit of (x & 0x7f..) + 0x7f..
+    const std::uint64_t low = (x & ~kHigh) + ~kHigh;
+    const std::uint64_t flags = ~(low | x | ~kHigh) >> 7;  // 1 in each byte that was a comma
+    n += static_cast<std::size_t>((flags * kOnes) >> 56);   // the sum of the bytes
+  }
+  for (; p < end; ++p) n += *p == ',';
+  return n;
 }
 
 }  // namespace
@@ -187,7 +208,7 @@ Table read_numeric_csv(const fs::path& file, const std::vector<std::string>& kee
     const std::size_t n_columns = all_columns.size();
     for (std::size_t c = 0; c < n_columns; ++c) {
       if (c > last_kept) {  // nothing more to read: only check the number of fields
-        const auto commas = static_cast<std::size_t>(std::count(p, row_end, ','));
+        const std::size_t commas = count_commas(p, row_end);
         if (commas == n_columns - 1 - c) break;
         const std::size_t found = 1 + static_cast<std::size_t>(std::count(row, row_end, ','));
         throw ReportInputError(file.string() + ":" + std::to_string(line_no) + ": expected " +
