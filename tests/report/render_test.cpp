@@ -131,35 +131,36 @@ TEST(FontMetrics, AdvancesAreDejaVuSans) {
   EXPECT_GT(font.width("σ°µ±", 12.0), 4 * 4.0);  // glyphs of the unit symbols, not boxes of zero width
 }
 
+// The bounding box of the pixels darker than 30%.
+Box inked_box(const Image& im) {
+  Box box{1e9, 1e9, -1e9, -1e9};
+  for (std::uint32_t y = 0; y < im.height; ++y)
+    for (std::uint32_t x = 0; x < im.width; ++x)
+      if (darkness(im.at(x, y)) > 0.3)
+        box = {std::min<double>(box.left, x), std::min<double>(box.top, y), std::max<double>(box.right, x),
+               std::max<double>(box.bottom, y)};
+  return box;
+}
+
 TEST(RasterCanvas, TextInksWhereItIsAnchored) {
   auto canvas = make_raster_canvas(200, 60);
   const double w = canvas->font().width("pos_n [m]", 12.0);
   canvas->text(100.0, 30.0, "pos_n [m]", 12.0, 0x000000, Anchor::middle);
-  const Image im = drawn(*canvas);
-  double x_min = 1e9, x_max = -1e9, y_min = 1e9, y_max = -1e9;
-  for (std::uint32_t y = 0; y < 60; ++y)
-    for (std::uint32_t x = 0; x < 200; ++x)
-      if (darkness(im.at(x, y)) > 0.3) x_min = std::min<double>(x_min, x), x_max = std::max<double>(x_max, x),
-                                       y_min = std::min<double>(y_min, y), y_max = std::max<double>(y_max, y);
-  EXPECT_NEAR(x_min, 100.0 - 0.5 * w, 2.5);
-  EXPECT_NEAR(x_max, 100.0 + 0.5 * w, 2.5);
-  EXPECT_GE(y_min, 30.0 - 12.0);  // above the baseline by at most the size
-  EXPECT_LE(y_max, 30.0 + 4.0);   // descenders of p, _ and brackets
-  EXPECT_LT(y_min, 30.0 - 7.0);   // capitals and brackets rise above the x-height
+  const Box ink = inked_box(drawn(*canvas));
+  EXPECT_NEAR(ink.left, 100.0 - 0.5 * w, 2.5);
+  EXPECT_NEAR(ink.right, 100.0 + 0.5 * w, 2.5);
+  EXPECT_GE(ink.top, 30.0 - 12.0);    // above the baseline by at most the size
+  EXPECT_LE(ink.bottom, 30.0 + 4.0);  // descenders of p, _ and brackets
+  EXPECT_LT(ink.top, 30.0 - 7.0);     // capitals and brackets rise above the x-height
 }
 
 TEST(RasterCanvas, TurnedTextRunsUpwards) {
   auto canvas = make_raster_canvas(60, 200);
   canvas->text(30.0, 100.0, "share of variance", 12.0, 0x000000, Anchor::middle, 90.0);
-  const Image im = drawn(*canvas);
-  double y_min = 1e9, y_max = -1e9, x_min = 1e9, x_max = -1e9;
-  for (std::uint32_t y = 0; y < 200; ++y)
-    for (std::uint32_t x = 0; x < 60; ++x)
-      if (darkness(im.at(x, y)) > 0.3) y_min = std::min<double>(y_min, y), y_max = std::max<double>(y_max, y),
-                                       x_min = std::min<double>(x_min, x), x_max = std::max<double>(x_max, x);
-  EXPECT_GT(y_max - y_min, 80.0);  // long along y
-  EXPECT_LT(x_max - x_min, 16.0);  // one line across
-  EXPECT_LE(x_max, 30.0 + 4.0);    // the glyphs stand left of the baseline (tops to the left)
+  const Box ink = inked_box(drawn(*canvas));
+  EXPECT_GT(ink.height(), 80.0);     // long along y
+  EXPECT_LT(ink.width(), 16.0);      // one line across
+  EXPECT_LE(ink.right, 30.0 + 4.0);  // the glyphs stand left of the baseline (tops to the left)
 }
 
 // ---------------------------------------------------------------- layout
