@@ -5,7 +5,9 @@
 // duration and with extra FOGM blocks. Every figure is also given as a ratio to a floor measured
 // in the same process: the dense algebra such a run cannot avoid, in fixed-size Eigen arithmetic
 // (16 states; per epoch Φ P Φᵀ + Qd and a Joseph-form update per measurement, with fixed-size
-// H, R, K and the run's own schedule of measurement sizes and update counts).
+// H, R, K and the run's own schedule of measurement sizes and update counts). The analysis, its
+// budget and the floor are timed in turn within each repeat, and the ratios are the medians of
+// the per-repeat ratios: a shared machine's speed drifts over the seconds a benchmark takes.
 #include "../common/bench_machine.hpp"
 
 #include <pntfuse/runtime/modes.hpp>
@@ -209,22 +211,36 @@ int main(int argc, char** argv) {
   bench::parse_scenario_arguments(argc, argv, scenario, repeats);
   std::printf("machine: %s, nproc %ld, load average %s\n", cpu_model().c_str(),
               available_processors(), load_average().c_str());
-  std::printf("scenario: %s, plots off, %d repeats, median wall time (process CPU time)\n",
+  std::printf("scenario: %s, plots off, %d repeats, median wall time (process CPU time); ratios: "
+              "medians of the ratios within each repeat\n",
               scenario.c_str(), repeats);
 
   const std::vector<std::string> base{"output.plots=false", "error_budget=false"};
-  const RunStats full = time_run(scenario, base, repeats);
-  const RunStats budget = time_run(scenario, {"output.plots=false", "error_budget=true"}, repeats);
-
-  // Floor: median of at least 5 passes, timed here, between the runs it is compared with.
+  const std::vector<std::string> with_budget{"output.plots=false", "error_budget=true"};
+  // The analysis, the analysis with its budget and the floor are timed in turn within each
+  // repeat (a few seconds), so that a change of the machine's speed (its neighbours) moves all
+  // three alike; every ratio is the median of the per-repeat ratios.
+  RunStats full = time_run(scenario, base, 1);  // warm-up, and the schedule of the floor probe
+  RunStats budget = full;
   const FloorProbe probe = make_floor_probe(full);
-  std::vector<double> floor_wall, floor_cpu;
+  std::vector<double> analysis_wall, analysis_cpu, budget_wall, budget_cpu, floor_wall, floor_cpu;
+  std::vector<double> analysis_per_floor, analysis_per_floor_cpu, budget_per_floor, budget_per_floor_cpu,
+      budget_per_analysis, budget_per_analysis_cpu;
   double sink = 0.0;
   for (int r = 0; r < std::max(5, repeats); ++r) {
+    const RunStats a = time_run(scenario, base, 1);
+    const RunStats b = time_run(scenario, with_budget, 1);
     const auto [wall, cpu] = run_floor_probe(probe, sink);
-    floor_wall.push_back(wall);
-    floor_cpu.push_back(cpu);
+    analysis_wall.push_back(a.median_s), analysis_cpu.push_back(a.median_cpu_s);
+    budget_wall.push_back(b.median_s), budget_cpu.push_back(b.median_cpu_s);
+    floor_wall.push_back(wall), floor_cpu.push_back(cpu);
+    analysis_per_floor.push_back(a.median_s / wall), analysis_per_floor_cpu.push_back(a.median_cpu_s / cpu);
+    budget_per_floor.push_back(b.median_s / wall), budget_per_floor_cpu.push_back(b.median_cpu_s / cpu);
+    budget_per_analysis.push_back(b.median_s / a.median_s);
+    budget_per_analysis_cpu.push_back(b.median_cpu_s / a.median_cpu_s);
   }
+  full.median_s = median(analysis_wall), full.median_cpu_s = median(analysis_cpu);
+  budget.median_s = median(budget_wall), budget.median_cpu_s = median(budget_cpu);
   const double floor_s = median(floor_wall), floor_cpu_s = median(floor_cpu);
   long updates = 0;
   for (const auto& s : probe.three_axis) updates += s.updates;
@@ -240,16 +256,17 @@ int main(int argc, char** argv) {
   for (const std::string& s : probe.skipped)
     std::printf("  note: %s not in the floor (measurement size unknown to the probe)\n", s.c_str());
 
-  auto report = [&](const char* what, const RunStats& s) {
+  auto report = [&](const char* what, const RunStats& s, const std::vector<double>& per_floor,
+                    const std::vector<double>& per_floor_cpu) {
     std::printf("%s: %.3f s wall (%.3f s CPU) = %.2fx the floor (CPU %.2fx), %ld epochs, %d states, "
                 "%.1f us per epoch\n",
-                what, s.median_s, s.median_cpu_s, s.median_s / floor_s, s.median_cpu_s / floor_cpu_s,
-                s.epochs, s.states, 1e6 * s.median_s / static_cast<double>(s.epochs));
+                what, s.median_s, s.median_cpu_s, median(per_floor), median(per_floor_cpu), s.epochs, s.states,
+                1e6 * s.median_s / static_cast<double>(s.epochs));
   };
-  report("analysis (error budget off)", full);
-  report("analysis with the error budget", budget);
-  std::printf("  error budget / analysis = %.2fx wall (%.2fx CPU)\n", budget.median_s / full.median_s,
-              budget.median_cpu_s / full.median_cpu_s);
+  report("analysis (error budget off)", full, analysis_per_floor, analysis_per_floor_cpu);
+  report("analysis with the error budget", budget, budget_per_floor, budget_per_floor_cpu);
+  std::printf("  error budget / analysis = %.2fx wall (%.2fx CPU)\n", median(budget_per_analysis),
+              median(budget_per_analysis_cpu));
 
   std::printf("duration scaling (error budget off, trajectory.duration):\n");
   double t_quarter = 0;
