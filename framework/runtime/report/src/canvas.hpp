@@ -20,6 +20,13 @@ struct Box {
 enum class Anchor { start, middle, end };  // where along the text its anchor point lies
 enum class Marker { disc, cross };
 
+// On/off lengths (px) of a line's dash pattern (1 solid: {0, 0}; 2 dashed; 3 short dashes),
+// scaled with the line's width; both canvases draw it.
+struct DashPattern {
+  double on, off;
+};
+DashPattern dash_pattern(int dash, double width_px);
+
 // The embedded font (FreeType); not thread-safe: one per canvas.
 class Font {
  public:

@@ -235,6 +235,8 @@ class FigureDrawer {
         (keyed ? key_width_ + 2.0 * kCharPx : kRightMarginMinChars * kCharPx) + colour_box_w;
     Box area{cell.left + kLeftMarginChars * kCharPx, cell.top + 2.2 * kFontPx,
              cell.right - right_margin, 0.0};
+    if (area.right - area.left < 10.0) area.right = area.left + 10.0;
+    const auto xr = x_range(f_, panel, area.width());
     // Custom x tic labels wider than their spacing (state names side by side) turn by 30°.
     double tic_band = kTicPx + 1.4 * kFontPx;
     bool turned_xtics = false;
@@ -244,7 +246,6 @@ class FigureDrawer {
         widest = std::max(widest, c_.font().width(t.second, kFontPx));
         lo = std::min(lo, t.first), hi = std::max(hi, t.first);
       }
-      const auto xr = x_range(f_, panel, area.width());
       const double spacing = panel.xtics.size() > 1 ? area.width() * (hi - lo) / (xr.second - xr.first) /
                                                           static_cast<double>(panel.xtics.size() - 1)
                                                     : area.width();
@@ -252,10 +253,8 @@ class FigureDrawer {
       if (turned_xtics) tic_band = kTicPx + 0.5 * widest + 1.2 * kFontPx;
     }
     area.bottom = cell.bottom - tic_band - 1.6 * kFontPx;
-    if (area.right - area.left < 10.0) area.right = area.left + 10.0;
     if (area.bottom - area.top < 10.0) area.bottom = area.top + 10.0;
 
-    const auto xr = x_range(f_, panel, area.width());
     const auto yr = y_range(panel, f_.log_y);
     const Scale sx{xr.first, xr.second, area.left, area.right, f_.log_x};
     const Scale sy{yr.first, yr.second, area.bottom, area.top, f_.log_y};

@@ -17,17 +17,6 @@ std::uint8_t red(Rgb c) { return static_cast<std::uint8_t>(c >> 16); }
 std::uint8_t green(Rgb c) { return static_cast<std::uint8_t>(c >> 8); }
 std::uint8_t blue(Rgb c) { return static_cast<std::uint8_t>(c); }
 
-// On/off lengths of a dash pattern, px.
-struct DashPattern {
-  double on, off;
-};
-DashPattern dash_pattern(int dash, double width_px) {
-  const double w = std::max(1.0, width_px);
-  if (dash == 2) return {5.0 * w, 3.0 * w};
-  if (dash == 3) return {1.5 * w, 2.5 * w};
-  return {0.0, 0.0};
-}
-
 // The pixel and coverage buffers of the last canvas of this thread: the next figure reuses their
 // memory instead of faulting in fresh pages.
 struct RasterBuffers {
@@ -463,6 +452,13 @@ class RunLengthDeflate {
 };
 
 }  // namespace
+
+DashPattern dash_pattern(int dash, double width_px) {
+  const double w = std::max(1.0, width_px);
+  if (dash == 2) return {5.0 * w, 3.0 * w};
+  if (dash == 3) return {1.5 * w, 2.5 * w};
+  return {0.0, 0.0};
+}
 
 std::string encode_png(const std::uint8_t* rgb, int width_px, int height_px) {
   const auto w = static_cast<std::size_t>(width_px), h = static_cast<std::size_t>(height_px);

@@ -40,13 +40,9 @@ std::string escaped(const std::string& text) {
   return out;
 }
 
-const char* dash_array(int dash, double width_px) {
-  static thread_local char buf[48];
-  const double w = std::max(1.0, width_px);
-  if (dash == 2) std::snprintf(buf, sizeof buf, " stroke-dasharray=\"%.1f %.1f\"", 5.0 * w, 3.0 * w);
-  else if (dash == 3) std::snprintf(buf, sizeof buf, " stroke-dasharray=\"%.1f %.1f\"", 1.5 * w, 2.5 * w);
-  else buf[0] = '\0';
-  return buf;
+std::string dash_array(int dash, double width_px) {
+  const DashPattern p = dash_pattern(dash, width_px);
+  return p.on > 0.0 ? " stroke-dasharray=\"" + number(p.on) + " " + number(p.off) + "\"" : "";
 }
 
 class SvgCanvas final : public Canvas {
